@@ -1,0 +1,34 @@
+"""vertexmix: 2D vertex models of confluent tissues made of two cell types.
+
+Build a tissue, pick a model and an integrator, run, analyse::
+
+    import vertexmix as vm
+    tissue = vm.assign_types(vm.random_tissue(400, seed=1), "random", seed=1)
+    model = vm.VertexModel.bidisperse(s_av=3.85, delta=0.4, ka=100)
+    sim = vm.Simulation(tissue, model, vm.Brownian(dt=0.001, temperature=0.01), seed=1)
+    sim.run(10_000)
+"""
+
+__version__ = "0.1.0"
+
+from .build import assign_types, hexagonal_tissue, random_tissue  # noqa: E402
+from .dynamics import Brownian  # noqa: E402
+from .energy import energy, energy_and_forces  # noqa: E402
+from .errors import (  # noqa: E402
+    ConfigError,
+    SimulationError,
+    TopologyError,
+    TrajectoryError,
+    VertexmixError,
+)
+from .geometry import cell_areas_perimeters, cell_centroids, shape_indices  # noqa: E402
+from .model import VertexModel  # noqa: E402
+from .simulation import Simulation  # noqa: E402
+from .tissue import Tissue  # noqa: E402
+
+__all__ = [
+    "Brownian", "ConfigError", "Simulation", "SimulationError", "Tissue", "TopologyError",
+    "TrajectoryError", "VertexModel", "VertexmixError", "assign_types", "cell_areas_perimeters",
+    "cell_centroids", "energy", "energy_and_forces", "hexagonal_tissue", "random_tissue",
+    "shape_indices",
+]

@@ -1,0 +1,1 @@
+"""Subcommands of the ``vertexmix`` command line (one module each; see ``vertexmix.cli``)."""

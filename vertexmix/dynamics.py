@@ -1,0 +1,105 @@
+"""Overdamped Brownian dynamics of the vertices, with T1 transitions.
+
+Euler-Maruyama step (paper, Methods), for every vertex ``i`` and component:
+
+    r_i(t + dt) = r_i(t) + mu F_i dt + sqrt(2 mu T dt) xi,     xi ~ N(0, 1),
+
+with ``F_i = -dE/dr_i`` and the bare diffusion constant ``D0 = mu T``. One step, in order:
+
+1. forces and energy at the current positions; edges shorter than ``l_c`` are listed;
+2. if any were listed: the allowed T1s are done (see :mod:`vertexmix.topology`) and the
+   forces recomputed on the new topology;
+3. every vertex moves by the update above and is wrapped back into the box.
+
+Random numbers come from a ``numpy.random.Generator`` passed into the kernel (the same
+stream numpy would give); its ``bit_generator.state`` is saved in checkpoints, so a seed
+fixes a trajectory bit for bit and a resumed run continues the same stream.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numba as nb
+import numpy as np
+
+from .energy import accumulate_forces
+from .errors import ConfigError
+from .geometry import wrap
+from .model import _number
+from .topology import T1_NEW_LENGTH_FACTOR, apply_t1s
+
+
+@dataclass(frozen=True)
+class Brownian:
+    """Integrator parameters: time step ``dt``, temperature ``T`` (energy units), mobility
+    ``mu`` and the T1 threshold length ``l_c``."""
+
+    dt: float = 0.001
+    temperature: float = 0.01
+    mu: float = 1.0
+    l_c: float = 0.04
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "dt", _number("dt", self.dt, positive=True))
+        object.__setattr__(
+            self, "temperature", _number("temperature", self.temperature, nonnegative=True)
+        )
+        object.__setattr__(self, "mu", _number("mu", self.mu, positive=True))
+        object.__setattr__(self, "l_c", _number("l_c", self.l_c, nonnegative=True))
+
+    def as_dict(self) -> dict:
+        return {"dt": self.dt, "temperature": self.temperature, "mu": self.mu, "l_c": self.l_c}
+
+
+@nb.njit(cache=True)
+def brownian_steps(
+    positions, cell_vertices, cell_nverts, vertex_cells, cell_types, cell_a0, cell_p0,
+    ka, kp, gamma, box, dt, mu, temperature, l_c, n_steps, step0, rng,
+    forces, candidates, stamps,
+):
+    """Advance ``n_steps`` steps in place. Returns ``(steps_done, t1_done, bad_cell)``;
+    ``bad_cell >= 0`` means cell ``bad_cell`` inverted (or went NaN) after ``steps_done``
+    complete steps, and the arrays must be discarded."""
+    noise = math.sqrt(2.0 * mu * temperature * dt)
+    new_length = T1_NEW_LENGTH_FACTOR * l_c
+    nv = positions.shape[0]
+    t1_done = 0
+    for s in range(n_steps):
+        energy, n_short, bad = accumulate_forces(
+            positions, cell_vertices, cell_nverts, vertex_cells, cell_types, cell_a0, cell_p0,
+            ka, kp, gamma, box, forces, l_c, candidates,
+        )
+        if bad >= 0:
+            return s, t1_done, bad
+        if n_short > 0:
+            done = apply_t1s(candidates, n_short, positions, cell_vertices, cell_nverts,
+                             vertex_cells, box, new_length, stamps, step0 + s)
+            if done > 0:
+                t1_done += done
+                energy, n_short, bad = accumulate_forces(
+                    positions, cell_vertices, cell_nverts, vertex_cells, cell_types, cell_a0,
+                    cell_p0, ka, kp, gamma, box, forces, 0.0, candidates,
+                )
+                if bad >= 0:
+                    return s, t1_done, bad
+        step = mu * dt
+        if noise > 0.0:
+            for v in range(nv):
+                x = positions[v, 0] + step * forces[v, 0] + noise * rng.standard_normal()
+                y = positions[v, 1] + step * forces[v, 1] + noise * rng.standard_normal()
+                positions[v, 0] = wrap(x, box[0])
+                positions[v, 1] = wrap(y, box[1])
+        else:
+            for v in range(nv):
+                positions[v, 0] = wrap(positions[v, 0] + step * forces[v, 0], box[0])
+                positions[v, 1] = wrap(positions[v, 1] + step * forces[v, 1], box[1])
+    return n_steps, t1_done, -1
+
+
+def check_steps(steps) -> int:
+    """Validate a number of steps (a whole number >= 0)."""
+    if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 0:
+        raise ConfigError(f"steps: expected a whole number >= 0, got {steps!r}")
+    return int(steps)

@@ -1,0 +1,152 @@
+"""Energy of the vertex model and its exact analytic forces ``F_i = -dE/dr_i``.
+
+    E = sum_c [ Ka (A_c - A0_c)^2 + Kp (P_c - P0_c)^2 ] + gamma * sum_{heterotypic e} l_e
+
+For vertex ``k`` of a counter-clockwise cell with neighbours ``k-1`` and ``k+1``:
+
+    dA/dx_k = (y_{k+1} - y_{k-1}) / 2,     dA/dy_k = (x_{k-1} - x_{k+1}) / 2,
+    dP/dr_k = u_{k-1,k} - u_{k,k+1},       u_{a,b} = (r_b - r_a) / |r_b - r_a|.
+
+Each cell carries half of the line tension of its heterotypic edges, so the two cells
+that share an edge add up to ``gamma``. One pass over cells computes everything and
+scatters the forces onto the vertices; the same pass lists the edges shorter than ``l_c``
+(T1 candidates) so the dynamics need no second sweep.
+"""
+
+from __future__ import annotations
+
+import numba as nb
+import numpy as np
+
+from .geometry import unwrap_cell
+
+
+@nb.njit(cache=True, inline="always")
+def other_cell(vertex_cells, i, j, c):
+    """The cell other than ``c`` that contains both vertices ``i`` and ``j`` (-1 if none)."""
+    for a in range(3):
+        ca = vertex_cells[i, a]
+        if ca == c or ca < 0:
+            continue
+        for b in range(3):
+            if vertex_cells[j, b] == ca:
+                return ca
+    return -1
+
+
+@nb.njit(cache=True)
+def accumulate_forces(
+    positions,
+    cell_vertices,
+    cell_nverts,
+    vertex_cells,
+    cell_types,
+    cell_a0,
+    cell_p0,
+    ka,
+    kp,
+    gamma,
+    box,
+    forces,
+    l_c,
+    candidates,
+):
+    """Overwrite ``forces`` with ``-dE/dr`` and return ``(E, n_short, bad_cell)``.
+
+    Edges shorter than ``l_c`` are written into ``candidates`` as ``c * MAX_SIDES + k``
+    (edge ``k`` of cell ``c``, listed once, from the cell in which its lower vertex id comes
+    first); pass ``l_c = 0`` to skip that. ``bad_cell`` is the first cell with a
+    non-positive or non-finite area (an inverted cell: the run is unstable), else -1.
+    """
+    max_sides = cell_vertices.shape[1]
+    rel = np.empty((max_sides, 2))
+    ux = np.empty(max_sides)
+    uy = np.empty(max_sides)
+    forces[:, :] = 0.0
+    energy = 0.0
+    n_short = 0
+    bad_cell = -1
+    half_gamma = 0.5 * gamma
+    for c in range(cell_nverts.shape[0]):
+        n = cell_nverts[c]
+        unwrap_cell(positions, cell_vertices, n, c, box, rel)
+        area = 0.0
+        perim = 0.0
+        for k in range(n):
+            k1 = k + 1 if k + 1 < n else 0
+            dx = rel[k1, 0] - rel[k, 0]
+            dy = rel[k1, 1] - rel[k, 1]
+            area += rel[k, 0] * rel[k1, 1] - rel[k1, 0] * rel[k, 1]
+            length = np.sqrt(dx * dx + dy * dy)
+            perim += length
+            ux[k] = dx / length
+            uy[k] = dy / length
+            if length < l_c:
+                i = cell_vertices[c, k]
+                if i < cell_vertices[c, k1]:
+                    candidates[n_short] = c * max_sides + k
+                    n_short += 1
+            if gamma != 0.0:
+                o = other_cell(vertex_cells, cell_vertices[c, k], cell_vertices[c, k1], c)
+                if o >= 0 and cell_types[o] != cell_types[c]:
+                    energy += half_gamma * length
+                    vi = cell_vertices[c, k]
+                    vj = cell_vertices[c, k1]
+                    forces[vi, 0] += half_gamma * ux[k]
+                    forces[vi, 1] += half_gamma * uy[k]
+                    forces[vj, 0] -= half_gamma * ux[k]
+                    forces[vj, 1] -= half_gamma * uy[k]
+        area *= 0.5
+        if not (area > 0.0) and bad_cell < 0:
+            bad_cell = c
+        da = area - cell_a0[c]
+        dp = perim - cell_p0[c]
+        energy += ka * da * da + kp * dp * dp
+        ca = ka * da  # 2 Ka (A - A0) * (1/2 from dA/dr)
+        cp = 2.0 * kp * dp
+        for k in range(n):
+            kp1 = k + 1 if k + 1 < n else 0
+            km1 = k - 1 if k > 0 else n - 1
+            v = cell_vertices[c, k]
+            forces[v, 0] -= ca * (rel[kp1, 1] - rel[km1, 1]) + cp * (ux[km1] - ux[k])
+            forces[v, 1] -= ca * (rel[km1, 0] - rel[kp1, 0]) + cp * (uy[km1] - uy[k])
+    return energy, n_short, bad_cell
+
+
+class EnergyKernelInputs:
+    """The flat arrays the kernels need for one tissue and one model (built once per run)."""
+
+    def __init__(self, tissue, model) -> None:
+        self.cell_a0 = model.cell_a0(tissue.cell_types)
+        self.cell_p0 = model.cell_p0(tissue.cell_types)
+        self.ka = float(model.ka)
+        self.kp = float(model.kp)
+        self.gamma = float(model.gamma)
+
+
+def energy_and_forces(tissue, model) -> tuple[float, np.ndarray]:
+    """Total energy ``E`` (eq. 2) and forces ``F = -dE/dr``, shape (Nv, 2)."""
+    p = EnergyKernelInputs(tissue, model)
+    forces = np.empty_like(tissue.positions)
+    candidates = np.empty(1, dtype=np.int64)
+    e, _, _ = accumulate_forces(
+        tissue.positions, tissue.cell_vertices, tissue.cell_nverts, tissue.vertex_cells,
+        tissue.cell_types, p.cell_a0, p.cell_p0, p.ka, p.kp, p.gamma, tissue.box, forces,
+        0.0, candidates,
+    )
+    return float(e), forces
+
+
+def energy(tissue, model) -> float:
+    """Total energy ``E`` of eq. 2 (energy units Kp <A0> for Kp = 1)."""
+    return energy_and_forces(tissue, model)[0]
+
+
+def cell_energies(tissue, model) -> np.ndarray:
+    """Per-cell ``Ka (A - A0)^2 + Kp (P - P0)^2`` (without the line-tension term)."""
+    from .geometry import cell_areas_perimeters
+
+    a, p = cell_areas_perimeters(tissue)
+    return model.ka * (a - model.cell_a0(tissue.cell_types)) ** 2 + model.kp * (
+        p - model.cell_p0(tissue.cell_types)
+    ) ** 2

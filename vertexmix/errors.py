@@ -1,0 +1,21 @@
+"""Exceptions raised by vertexmix; each subclasses the built-in error users already catch."""
+
+
+class VertexmixError(Exception):
+    """Base class of every vertexmix error."""
+
+
+class ConfigError(VertexmixError, ValueError):
+    """A configuration value is missing, unknown or out of range; the message names it."""
+
+
+class TopologyError(VertexmixError, RuntimeError):
+    """A tissue violates a topological invariant (3-fold vertices, Euler characteristic...)."""
+
+
+class SimulationError(VertexmixError, RuntimeError):
+    """A run became numerically unstable; the message names the step and the likely cause."""
+
+
+class TrajectoryError(VertexmixError, OSError):
+    """A trajectory or checkpoint file is missing, truncated or of the wrong schema."""

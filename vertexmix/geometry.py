@@ -1,0 +1,129 @@
+"""Geometry of cells in a periodic box: minimum-image edges, areas, perimeters, centroids.
+
+All lengths are in units of sqrt(<A0>) (the mean preferred cell size is 1). A cell's
+vertices are unwrapped relative to its first vertex by chaining minimum-image edge
+vectors, so a cell that crosses the box boundary is measured whole.
+"""
+
+from __future__ import annotations
+
+import numba as nb
+import numpy as np
+
+
+@nb.njit(cache=True, inline="always")
+def min_image(d: float, length: float) -> float:
+    """Minimum-image component of a separation ``d`` in a periodic box of side ``length``."""
+    half = 0.5 * length
+    if d > half:
+        return d - length
+    if d < -half:
+        return d + length
+    return d
+
+
+@nb.njit(cache=True, inline="always")
+def wrap(x: float, length: float) -> float:
+    """Map a coordinate back into ``[0, length)`` (a compare-and-branch beats ``floor``)."""
+    if x >= length:
+        x -= length
+        if x >= length:
+            x -= length * np.floor(x / length)
+    elif x < 0.0:
+        x += length
+        if x < 0.0:
+            x -= length * np.floor(x / length)
+        if x >= length:  # -1e-17 + L rounds to L
+            x = 0.0
+    return x
+
+
+@nb.njit(cache=True)
+def unwrap_cell(positions, cell_vertices, n, c, box, rel):
+    """Write the vertices of cell ``c`` into ``rel[:n]`` relative to its first vertex."""
+    v0 = cell_vertices[c, 0]
+    rel[0, 0] = 0.0
+    rel[0, 1] = 0.0
+    for k in range(1, n):
+        v = cell_vertices[c, k]
+        w = cell_vertices[c, k - 1]
+        rel[k, 0] = rel[k - 1, 0] + min_image(positions[v, 0] - positions[w, 0], box[0])
+        rel[k, 1] = rel[k - 1, 1] + min_image(positions[v, 1] - positions[w, 1], box[1])
+    return v0
+
+
+@nb.njit(cache=True)
+def _areas_perimeters(positions, cell_vertices, cell_nverts, box, areas, perimeters):
+    rel = np.empty((cell_vertices.shape[1], 2))
+    for c in range(cell_nverts.shape[0]):
+        n = cell_nverts[c]
+        unwrap_cell(positions, cell_vertices, n, c, box, rel)
+        a = 0.0
+        p = 0.0
+        for k in range(n):
+            k1 = (k + 1) % n
+            a += rel[k, 0] * rel[k1, 1] - rel[k1, 0] * rel[k, 1]
+            p += np.sqrt((rel[k1, 0] - rel[k, 0]) ** 2 + (rel[k1, 1] - rel[k, 1]) ** 2)
+        areas[c] = 0.5 * a
+        perimeters[c] = p
+
+
+@nb.njit(cache=True)
+def _centroids(positions, cell_vertices, cell_nverts, box, out):
+    rel = np.empty((cell_vertices.shape[1], 2))
+    for c in range(cell_nverts.shape[0]):
+        n = cell_nverts[c]
+        v0 = unwrap_cell(positions, cell_vertices, n, c, box, rel)
+        a = 0.0
+        cx = 0.0
+        cy = 0.0
+        for k in range(n):
+            k1 = (k + 1) % n
+            cross = rel[k, 0] * rel[k1, 1] - rel[k1, 0] * rel[k, 1]
+            a += cross
+            cx += (rel[k, 0] + rel[k1, 0]) * cross
+            cy += (rel[k, 1] + rel[k1, 1]) * cross
+        out[c, 0] = wrap(positions[v0, 0] + cx / (3.0 * a), box[0])
+        out[c, 1] = wrap(positions[v0, 1] + cy / (3.0 * a), box[1])
+
+
+def cell_areas_perimeters(tissue) -> tuple[np.ndarray, np.ndarray]:
+    """Areas ``A_c`` (shoelace formula, positive for counter-clockwise cells) and perimeters
+    ``P_c`` of every cell, in units of <A0> and sqrt(<A0>)."""
+    areas = np.empty(tissue.n_cells)
+    perimeters = np.empty(tissue.n_cells)
+    _areas_perimeters(
+        tissue.positions, tissue.cell_vertices, tissue.cell_nverts, tissue.box, areas, perimeters
+    )
+    return areas, perimeters
+
+
+def shape_indices(tissue) -> np.ndarray:
+    """Observed shape index ``q_c = P_c / sqrt(A_c)`` of every cell (3.7224 for a regular
+    hexagon, 3.8119 for a regular pentagon)."""
+    areas, perimeters = cell_areas_perimeters(tissue)
+    return perimeters / np.sqrt(areas)
+
+
+def cell_centroids(tissue) -> np.ndarray:
+    """Area-weighted centroids of the cell polygons, wrapped into the box, shape (Nc, 2)."""
+    out = np.empty((tissue.n_cells, 2))
+    _centroids(tissue.positions, tissue.cell_vertices, tissue.cell_nverts, tissue.box, out)
+    return out
+
+
+def unwrapped_polygons(tissue) -> list[np.ndarray]:
+    """Each cell's polygon as absolute coordinates, unwrapped from its first vertex (for
+    plotting; the first vertex lies in the box, others may lie outside)."""
+    rel = np.empty((tissue.cell_vertices.shape[1], 2))
+    out = []
+    for c in range(tissue.n_cells):
+        n = int(tissue.cell_nverts[c])
+        v0 = unwrap_cell(tissue.positions, tissue.cell_vertices, n, c, tissue.box, rel)
+        out.append(rel[:n].copy() + tissue.positions[v0])
+    return out
+
+
+def regular_polygon_shape_index(n_sides: int) -> float:
+    """Shape index ``P/sqrt(A) = 2 sqrt(n tan(pi/n))`` of a regular ``n``-gon."""
+    return float(2.0 * np.sqrt(n_sides * np.tan(np.pi / n_sides)))

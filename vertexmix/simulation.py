@@ -1,0 +1,163 @@
+"""A simulation: a tissue, a model, an integrator, a random stream, and operations that run
+on periodic triggers (trajectory writer, checkpoint writer, analysers).
+
+Loop contract of :meth:`Simulation.run`:
+
+* when a run starts at step 0, every operation is called once on the initial state;
+* the kernel then advances in blocks up to the next step at which some operation is due
+  (``step % period == 0``), never checking triggers per step in Python;
+* at a due step the operations run in the order they were added (add analysers before the
+  trajectory writer, and the checkpoint writer last, so a checkpoint at step S follows
+  the frame of step S).
+
+Blocks do not change the trajectory: any partition of the same number of steps gives the
+same positions bit for bit.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import numpy as np
+
+from .dynamics import Brownian, brownian_steps, check_steps
+from .energy import EnergyKernelInputs, energy_and_forces
+from .errors import ConfigError, SimulationError
+from .geometry import shape_indices
+from .model import VertexModel
+from .tissue import Tissue
+
+
+class Operation(Protocol):
+    """Anything with a ``period`` (in steps) that is called as ``op(simulation)``."""
+
+    period: int
+
+    def __call__(self, simulation: Simulation) -> None: ...
+
+
+@dataclass
+class Simulation:
+    """Holds the state of one run. ``seed`` fixes the random stream; ``rng`` may instead be
+    given directly (e.g. restored from a checkpoint)."""
+
+    tissue: Tissue
+    model: VertexModel
+    integrator: Brownian = field(default_factory=Brownian)
+    seed: int | None = None
+    rng: np.random.Generator | None = None
+    step: int = 0
+    t1_count: int = 0
+    operations: list = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        if self.rng is None:
+            self.rng = np.random.default_rng(self.seed)
+        self._inputs = EnergyKernelInputs(self.tissue, self.model)
+        self._forces = np.zeros_like(self.tissue.positions)
+        n_edges = 3 * self.tissue.n_vertices // 2 + 1
+        self._candidates = np.empty(n_edges, dtype=np.int64)
+        self._stamps = np.full(self.tissue.n_cells, -1, dtype=np.int64)
+        self.steps_per_second = float("nan")
+
+    @property
+    def time(self) -> float:
+        """Simulated time ``step * dt`` (units of tau)."""
+        return self.step * self.integrator.dt
+
+    @property
+    def energy(self) -> float:
+        """Total energy of the current state (eq. 2)."""
+        return energy_and_forces(self.tissue, self.model)[0]
+
+    @property
+    def mean_shape_index(self) -> float:
+        return float(shape_indices(self.tissue).mean())
+
+    def advance(self, n_steps: int) -> None:
+        """Run the kernel for ``n_steps`` steps, with no operations."""
+        t, p, g = self.tissue, self._inputs, self.integrator
+        done, t1, bad = brownian_steps(
+            t.positions, t.cell_vertices, t.cell_nverts, t.vertex_cells, t.cell_types,
+            p.cell_a0, p.cell_p0, p.ka, p.kp, p.gamma, t.box, g.dt, g.mu, g.temperature,
+            g.l_c, int(n_steps), self.step, self.rng, self._forces, self._candidates,
+            self._stamps,
+        )
+        self.step += int(done)
+        self.t1_count += int(t1)
+        if bad >= 0:
+            raise SimulationError(
+                f"step {self.step + 1}: cell {bad} inverted or its area became NaN; the run is "
+                f"numerically unstable. Likely cause: dt = {g.dt} is too large for "
+                f"Ka = {self.model.ka} (explicit Euler with Ka = 100 is unstable above "
+                f"dt of about 0.002); lower dt."
+            )
+
+    def run(self, steps: int, *, progress: bool = False) -> None:
+        """Advance ``steps`` steps, calling the operations on their triggers (module doc)."""
+        steps = check_steps(steps)
+        for op in self.operations:
+            if not isinstance(getattr(op, "period", None), int) or op.period <= 0:
+                raise ConfigError(f"{type(op).__name__}: period must be a whole number > 0")
+        end = self.step + steps
+        if self.step == 0:
+            for op in self.operations:
+                op(self)
+        bar = ProgressBar(steps, enabled=progress)
+        wall0 = time.perf_counter()
+        start = self.step
+        while self.step < end:
+            nxt = end
+            for op in self.operations:
+                nxt = min(nxt, (self.step // op.period + 1) * op.period)
+            nxt = min(nxt, self.step + bar.block)
+            self.advance(nxt - self.step)
+            for op in self.operations:
+                if self.step % op.period == 0:
+                    op(self)
+            bar.update(self, self.step - start, time.perf_counter() - wall0)
+        elapsed = time.perf_counter() - wall0
+        if steps and elapsed > 0:
+            self.steps_per_second = steps / elapsed
+        bar.close()
+
+    def summary(self) -> dict:
+        """The numbers every command reports (keys documented in docs/cli.md)."""
+        return {
+            "n_cells": self.tissue.n_cells,
+            "steps": self.step,
+            "time": self.time,
+            "energy": self.energy,
+            "mean_shape_index": self.mean_shape_index,
+            "t1_count": self.t1_count,
+            "steps_per_second": self.steps_per_second,
+        }
+
+
+class ProgressBar:
+    """A one-line progress report on stderr: percent, steps/s, T1 count, energy."""
+
+    def __init__(self, total: int, enabled: bool) -> None:
+        self.total = total
+        self.enabled = enabled and total > 0
+        self.block = max(1, total // 100) if self.enabled else max(total, 1)
+        self._last = -1.0
+
+    def update(self, sim: Simulation, done: int, elapsed: float) -> None:
+        if not self.enabled or (elapsed - self._last < 0.5 and done < self.total):
+            return
+        self._last = elapsed
+        rate = done / elapsed if elapsed > 0 else 0.0
+        left = (self.total - done) / rate if rate > 0 else float("nan")
+        sys.stderr.write(
+            f"\r{100 * done / self.total:5.1f}% | {rate:9.0f} steps/s | T1s {sim.t1_count:8d}"
+            f" | E {sim.energy:.6g} | {left:6.0f} s left "
+        )
+        sys.stderr.flush()
+
+    def close(self) -> None:
+        if self.enabled:
+            sys.stderr.write("\n")

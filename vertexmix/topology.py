@@ -1,0 +1,155 @@
+"""T1 transitions (neighbour exchanges) on the fixed-size topology arrays.
+
+Picture the short edge ``i -> j`` horizontal, with ``U`` the cell above it (in ``U``'s
+counter-clockwise list ``j`` follows ``i``), ``D`` the cell below, ``L`` the third cell at
+``i`` and ``R`` the third cell at ``j``::
+
+            p       r                         p   r
+             \\  U  /                           \\ /
+        L     i---j     R       -->       L    i    R       (i above j)
+             /  D  \\                            |
+            q       s                          j
+                                              / \\
+                                             q   s
+
+The edge is rotated by pi/2 about its midpoint and given the length
+``T1_NEW_LENGTH_FACTOR * l_c``; ``U`` and ``D`` lose contact (each loses a vertex), ``L``
+and ``R`` gain it (each gains one). Vertex ``i`` now joins ``U, L, R`` and ``j`` joins
+``D, L, R``. The numbers of vertices, edges and cells never change.
+
+A T1 is skipped when ``U`` or ``D`` is a triangle (it would drop below 3 sides), when
+``L`` or ``R`` already has ``MAX_SIDES`` sides, when the four cells are not distinct, on a
+free boundary, and when any of the four cells took part in another T1 in the same step
+(two T1s that share a vertex always share a cell). Candidates are processed in the order
+they were found, so a step is deterministic.
+"""
+
+from __future__ import annotations
+
+import numba as nb
+import numpy as np
+
+from .energy import other_cell
+from .geometry import min_image, wrap
+
+T1_NEW_LENGTH_FACTOR = 1.5
+"""A new edge is born at ``1.5 l_c``: long enough that thermal noise at the paper's
+``T = 0.01, dt = 0.001`` (about 0.006 per step across an edge) does not flip it straight
+back, short enough to be a small perturbation. cellGPU uses twice the old length instead."""
+
+
+@nb.njit(cache=True, inline="always")
+def _find(cell_vertices, n, c, v):
+    for k in range(n):
+        if cell_vertices[c, k] == v:
+            return k
+    return -1
+
+
+@nb.njit(cache=True)
+def _remove_at(cell_vertices, cell_nverts, c, k):
+    n = cell_nverts[c]
+    for m in range(k, n - 1):
+        cell_vertices[c, m] = cell_vertices[c, m + 1]
+    cell_vertices[c, n - 1] = -1
+    cell_nverts[c] = n - 1
+
+
+@nb.njit(cache=True)
+def _insert_at(cell_vertices, cell_nverts, c, k, v):
+    n = cell_nverts[c]
+    for m in range(n, k, -1):
+        cell_vertices[c, m] = cell_vertices[c, m - 1]
+    cell_vertices[c, k] = v
+    cell_nverts[c] = n + 1
+
+
+@nb.njit(cache=True, inline="always")
+def _replace(vertex_cells, v, old, new):
+    for a in range(3):
+        if vertex_cells[v, a] == old:
+            vertex_cells[v, a] = new
+            return
+
+
+@nb.njit(cache=True, inline="always")
+def _third_cell(vertex_cells, v, c1, c2):
+    for a in range(3):
+        x = vertex_cells[v, a]
+        if x != c1 and x != c2:
+            return x
+    return -1
+
+
+@nb.njit(cache=True)
+def apply_t1s(
+    candidates, n_candidates, positions, cell_vertices, cell_nverts, vertex_cells, box,
+    new_length, stamps, step,
+):
+    """Do the T1s on the listed short edges (``c * MAX_SIDES + k``, edge ``k`` of cell
+    ``U = c``) and return how many were done. ``stamps[cell] == step`` marks cells already
+    touched in this step."""
+    max_sides = cell_vertices.shape[1]
+    done = 0
+    for m in range(n_candidates):
+        u = candidates[m] // max_sides
+        k = candidates[m] % max_sides
+        nu = cell_nverts[u]
+        i = cell_vertices[u, k]
+        j = cell_vertices[u, (k + 1) % nu]
+        d = other_cell(vertex_cells, i, j, u)
+        if d < 0:
+            continue
+        left = _third_cell(vertex_cells, i, u, d)
+        right = _third_cell(vertex_cells, j, u, d)
+        if left < 0 or right < 0 or left == right:
+            continue
+        if stamps[u] == step or stamps[d] == step or stamps[left] == step or stamps[right] == step:
+            continue
+        nd = cell_nverts[d]
+        if nu <= 3 or nd <= 3:
+            continue
+        if cell_nverts[left] >= max_sides or cell_nverts[right] >= max_sides:
+            continue
+        # geometry: rotate the edge by pi/2 about its midpoint; i moves towards U
+        dx = min_image(positions[j, 0] - positions[i, 0], box[0])
+        dy = min_image(positions[j, 1] - positions[i, 1], box[1])
+        length = np.sqrt(dx * dx + dy * dy)
+        if length == 0.0:
+            dx, dy, length = 1.0, 0.0, 1.0
+        mx = positions[i, 0] + 0.5 * dx
+        my = positions[i, 1] + 0.5 * dy
+        nx = -dy / length * 0.5 * new_length
+        ny = dx / length * 0.5 * new_length
+        positions[i, 0] = wrap(mx + nx, box[0])
+        positions[i, 1] = wrap(my + ny, box[1])
+        positions[j, 0] = wrap(mx - nx, box[0])
+        positions[j, 1] = wrap(my - ny, box[1])
+        # topology: U loses j, D loses i, L gains j before i, R gains i before j
+        _remove_at(cell_vertices, cell_nverts, u, _find(cell_vertices, nu, u, j))
+        _remove_at(cell_vertices, cell_nverts, d, _find(cell_vertices, nd, d, i))
+        _insert_at(cell_vertices, cell_nverts, left,
+                   _find(cell_vertices, cell_nverts[left], left, i), j)
+        _insert_at(cell_vertices, cell_nverts, right,
+                   _find(cell_vertices, cell_nverts[right], right, j), i)
+        _replace(vertex_cells, i, d, right)
+        _replace(vertex_cells, j, u, left)
+        stamps[u] = step
+        stamps[d] = step
+        stamps[left] = step
+        stamps[right] = step
+        done += 1
+    return done
+
+
+def t1_at_edge(tissue, cell: int, k: int, l_c: float) -> bool:
+    """Do the T1 on edge ``k`` of ``cell`` in place (used by tests and the barrier tools);
+    returns whether it was allowed. The edge is listed from the cell in which it runs
+    ``i -> j`` counter-clockwise, so ``cell`` plays the role of ``U``."""
+    candidates = np.array([cell * tissue.cell_vertices.shape[1] + k], dtype=np.int64)
+    stamps = np.full(tissue.n_cells, -1, dtype=np.int64)
+    n = apply_t1s(
+        candidates, 1, tissue.positions, tissue.cell_vertices, tissue.cell_nverts,
+        tissue.vertex_cells, tissue.box, T1_NEW_LENGTH_FACTOR * l_c, stamps, 0,
+    )
+    return n == 1
