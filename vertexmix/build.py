@@ -143,11 +143,17 @@ def lloyd_relax(points: np.ndarray, box: np.ndarray, steps: int) -> np.ndarray:
     return points
 
 
-def random_tissue(n_cells: int, seed: int | None = None, *, lloyd_steps: int = 0,
+def random_tissue(n_cells: int, seed: int | None = None, *, lloyd_steps: int = 2,
                   box: tuple[float, float] | None = None) -> Tissue:
     """Periodic Voronoi tiling of ``n_cells`` uniformly random points in a square box of
     side ``L = sqrt(n_cells)`` (mean cell area 1), relaxed by ``lloyd_steps`` Lloyd steps.
-    All cells get type 0; see :func:`assign_types`."""
+    All cells get type 0; see :func:`assign_types`.
+
+    Two Lloyd steps are the default: the raw Voronoi tiling of uniform points has a few
+    tiny cells (areas down to ~0.03) whose perimeter forces (~10) make explicit Euler at
+    dt = 0.01 invert a cell within a few steps in about one N = 1600 tiling in four;
+    after one or two Lloyd steps no failure was seen.
+    """
     n = _check_cells(n_cells)
     rng = np.random.default_rng(seed)
     side = np.sqrt(n)

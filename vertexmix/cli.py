@@ -20,8 +20,16 @@ COMMANDS = ("run", "demo", "benchmark", "analyze", "minimize", "barrier", "tensi
             "experiment", "sweep", "reproduce")
 
 
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose usage errors are one line, like every other error."""
+
+    def error(self, message: str):
+        print(f"vertexmix: error: {self.prog}: {message}", file=sys.stderr)
+        sys.exit(2)
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="vertexmix",
         description="Vertex-model simulations and analysis of two-cell-type tissues.",
     )

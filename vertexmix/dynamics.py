@@ -7,8 +7,9 @@ Euler-Maruyama step (paper, Methods), for every vertex ``i`` and component:
 with ``F_i = -dE/dr_i`` and the bare diffusion constant ``D0 = mu T``. One step, in order:
 
 1. forces and energy at the current positions; edges shorter than ``l_c`` are listed;
-2. if any were listed: the allowed T1s are done (see :mod:`vertexmix.topology`) and the
-   forces recomputed on the new topology;
+2. the allowed T1s among them are done (see :mod:`vertexmix.topology`); for each, the
+   force contributions of its four cells are subtracted before and added back after, so
+   the forces are those of the new topology without a second pass over the tissue;
 3. every vertex moves by the update above and is wrapped back into the box.
 
 Random numbers come from a ``numpy.random.Generator`` passed into the kernel (the same
@@ -24,11 +25,11 @@ from dataclasses import dataclass
 import numba as nb
 import numpy as np
 
-from .energy import accumulate_forces
+from .energy import accumulate_forces, add_cell_forces
 from .errors import ConfigError
 from .geometry import wrap
 from .model import _number
-from .topology import T1_NEW_LENGTH_FACTOR, apply_t1s
+from .topology import T1_NEW_LENGTH_FACTOR, t1_cells, t1_execute
 
 
 @dataclass(frozen=True)
@@ -65,25 +66,32 @@ def brownian_steps(
     noise = math.sqrt(2.0 * mu * temperature * dt)
     new_length = T1_NEW_LENGTH_FACTOR * l_c
     nv = positions.shape[0]
+    four = np.empty(4, dtype=np.int64)
     t1_done = 0
     for s in range(n_steps):
-        energy, n_short, bad = accumulate_forces(
+        _, n_short, bad = accumulate_forces(
             positions, cell_vertices, cell_nverts, vertex_cells, cell_types, cell_a0, cell_p0,
             ka, kp, gamma, box, forces, l_c, candidates,
         )
         if bad >= 0:
             return s, t1_done, bad
-        if n_short > 0:
-            done = apply_t1s(candidates, n_short, positions, cell_vertices, cell_nverts,
-                             vertex_cells, box, new_length, stamps, step0 + s)
-            if done > 0:
-                t1_done += done
-                energy, n_short, bad = accumulate_forces(
-                    positions, cell_vertices, cell_nverts, vertex_cells, cell_types, cell_a0,
-                    cell_p0, ka, kp, gamma, box, forces, 0.0, candidates,
-                )
-                if bad >= 0:
-                    return s, t1_done, bad
+        for m in range(n_short):
+            u, d, left, right, i, j = t1_cells(candidates[m], cell_vertices, cell_nverts,
+                                               vertex_cells, stamps, step0 + s)
+            if u < 0:
+                continue
+            four[0], four[1], four[2], four[3] = u, d, left, right
+            add_cell_forces(four, -1.0, positions, cell_vertices, cell_nverts, vertex_cells,
+                            cell_types, cell_a0, cell_p0, ka, kp, gamma, box, forces, 0.0,
+                            candidates)
+            if t1_execute(u, d, left, right, i, j, positions, cell_vertices, cell_nverts,
+                          vertex_cells, box, new_length):
+                t1_done += 1
+                for q in range(4):
+                    stamps[four[q]] = step0 + s
+            add_cell_forces(four, 1.0, positions, cell_vertices, cell_nverts, vertex_cells,
+                            cell_types, cell_a0, cell_p0, ka, kp, gamma, box, forces, 0.0,
+                            candidates)
         step = mu * dt
         if noise > 0.0:
             for v in range(nv):

@@ -35,39 +35,29 @@ def other_cell(vertex_cells, i, j, c):
 
 
 @nb.njit(cache=True)
-def accumulate_forces(
-    positions,
-    cell_vertices,
-    cell_nverts,
-    vertex_cells,
-    cell_types,
-    cell_a0,
-    cell_p0,
-    ka,
-    kp,
-    gamma,
-    box,
-    forces,
-    l_c,
-    candidates,
+def add_cell_forces(
+    cells, sign, positions, cell_vertices, cell_nverts, vertex_cells, cell_types, cell_a0,
+    cell_p0, ka, kp, gamma, box, forces, l_c, candidates,
 ):
-    """Overwrite ``forces`` with ``-dE/dr`` and return ``(E, n_short, bad_cell)``.
+    """Add ``sign`` times the share of ``-dE/dr`` of each cell in ``cells`` to ``forces``.
 
-    Edges shorter than ``l_c`` are written into ``candidates`` as ``c * MAX_SIDES + k``
-    (edge ``k`` of cell ``c``, listed once, from the cell in which its lower vertex id comes
-    first); pass ``l_c = 0`` to skip that. ``bad_cell`` is the first cell with a
-    non-positive or non-finite area (an inverted cell: the run is unstable), else -1.
+    A cell's share comes from its area and perimeter terms and half the line tension of
+    its heterotypic edges. Returns ``(E, n_short, bad_cell)``: the summed energy of those
+    cells; the number of edges shorter than ``l_c`` written into ``candidates`` as
+    ``c * MAX_SIDES + k`` (edge ``k`` of cell ``c``, listed once, from the cell in which its
+    lower vertex id comes first; ``l_c = 0`` lists none); and the first cell with a
+    non-positive or non-finite area (inverted: the run is unstable), else -1.
     """
     max_sides = cell_vertices.shape[1]
     rel = np.empty((max_sides, 2))
     ux = np.empty(max_sides)
     uy = np.empty(max_sides)
-    forces[:, :] = 0.0
     energy = 0.0
     n_short = 0
     bad_cell = -1
     half_gamma = 0.5 * gamma
-    for c in range(cell_nverts.shape[0]):
+    for m in range(cells.shape[0]):
+        c = cells[m]
         n = cell_nverts[c]
         unwrap_cell(positions, cell_vertices, n, c, box, rel)
         area = 0.0
@@ -82,28 +72,28 @@ def accumulate_forces(
             ux[k] = dx / length
             uy[k] = dy / length
             if length < l_c:
-                i = cell_vertices[c, k]
-                if i < cell_vertices[c, k1]:
+                if cell_vertices[c, k] < cell_vertices[c, k1]:
                     candidates[n_short] = c * max_sides + k
                     n_short += 1
             if gamma != 0.0:
-                o = other_cell(vertex_cells, cell_vertices[c, k], cell_vertices[c, k1], c)
+                vi = cell_vertices[c, k]
+                vj = cell_vertices[c, k1]
+                o = other_cell(vertex_cells, vi, vj, c)
                 if o >= 0 and cell_types[o] != cell_types[c]:
                     energy += half_gamma * length
-                    vi = cell_vertices[c, k]
-                    vj = cell_vertices[c, k1]
-                    forces[vi, 0] += half_gamma * ux[k]
-                    forces[vi, 1] += half_gamma * uy[k]
-                    forces[vj, 0] -= half_gamma * ux[k]
-                    forces[vj, 1] -= half_gamma * uy[k]
+                    g = sign * half_gamma
+                    forces[vi, 0] += g * ux[k]
+                    forces[vi, 1] += g * uy[k]
+                    forces[vj, 0] -= g * ux[k]
+                    forces[vj, 1] -= g * uy[k]
         area *= 0.5
         if not (area > 0.0) and bad_cell < 0:
             bad_cell = c
         da = area - cell_a0[c]
         dp = perim - cell_p0[c]
         energy += ka * da * da + kp * dp * dp
-        ca = ka * da  # 2 Ka (A - A0) * (1/2 from dA/dr)
-        cp = 2.0 * kp * dp
+        ca = sign * ka * da  # 2 Ka (A - A0) times the 1/2 of dA/dr
+        cp = sign * 2.0 * kp * dp
         for k in range(n):
             kp1 = k + 1 if k + 1 < n else 0
             km1 = k - 1 if k > 0 else n - 1
@@ -111,6 +101,20 @@ def accumulate_forces(
             forces[v, 0] -= ca * (rel[kp1, 1] - rel[km1, 1]) + cp * (ux[km1] - ux[k])
             forces[v, 1] -= ca * (rel[km1, 0] - rel[kp1, 0]) + cp * (uy[km1] - uy[k])
     return energy, n_short, bad_cell
+
+
+@nb.njit(cache=True)
+def accumulate_forces(
+    positions, cell_vertices, cell_nverts, vertex_cells, cell_types, cell_a0, cell_p0,
+    ka, kp, gamma, box, forces, l_c, candidates,
+):
+    """Overwrite ``forces`` with ``-dE/dr`` of the whole tissue; returns
+    ``(E, n_short, bad_cell)`` as :func:`add_cell_forces` does for all cells."""
+    forces[:, :] = 0.0
+    return add_cell_forces(
+        np.arange(cell_nverts.shape[0]), 1.0, positions, cell_vertices, cell_nverts,
+        vertex_cells, cell_types, cell_a0, cell_p0, ka, kp, gamma, box, forces, l_c, candidates,
+    )
 
 
 class EnergyKernelInputs:

@@ -53,6 +53,22 @@ def unwrap_cell(positions, cell_vertices, n, c, box, rel):
 
 
 @nb.njit(cache=True)
+def signed_area(positions, cell_vertices, c, n, box):
+    """Shoelace area of cell ``c`` (``n`` vertices), positive when counter-clockwise."""
+    x, y = 0.0, 0.0
+    a = 0.0
+    for k in range(1, n):
+        v = cell_vertices[c, k]
+        w = cell_vertices[c, k - 1]
+        nx = x + min_image(positions[v, 0] - positions[w, 0], box[0])
+        ny = y + min_image(positions[v, 1] - positions[w, 1], box[1])
+        a += x * ny - nx * y
+        x, y = nx, ny
+    # the closing edge back to vertex 0 (at the origin) adds nothing to the shoelace sum
+    return 0.5 * a
+
+
+@nb.njit(cache=True)
 def _areas_perimeters(positions, cell_vertices, cell_nverts, box, areas, perimeters):
     rel = np.empty((cell_vertices.shape[1], 2))
     for c in range(cell_nverts.shape[0]):

@@ -63,7 +63,9 @@ def _open(path, mode="r") -> h5py.File:
     try:
         return h5py.File(p, mode)
     except OSError as exc:
-        raise TrajectoryError(f"{p}: cannot be read as HDF5 (truncated or corrupt?): {exc}") from None
+        raise TrajectoryError(
+            f"{p}: cannot be read as HDF5 (truncated or corrupt?): {exc}"
+        ) from None
 
 
 class TrajectoryWriter:

@@ -36,7 +36,9 @@ def _pair(name: str, value, **kw) -> tuple[float, float]:
     try:
         items = list(value)
     except TypeError:
-        raise ConfigError(f"{name}: expected a number or a pair of numbers, got {value!r}") from None
+        raise ConfigError(
+            f"{name}: expected a number or a pair of numbers, got {value!r}"
+        ) from None
     if len(items) != 2:
         raise ConfigError(f"{name}: expected one value per cell type (2), got {len(items)}")
     return (_number(f"{name}[0]", items[0], **kw), _number(f"{name}[1]", items[1], **kw))

@@ -72,7 +72,8 @@ class Tissue:
         types = np.asarray(cell_types)
         if types.shape != (self.n_cells,):
             raise ValueError(
-                f"cell_types: expected {self.n_cells} entries (one per cell), got shape {types.shape}"
+                f"cell_types: expected {self.n_cells} entries (one per cell), "
+                f"got shape {types.shape}"
             )
         if not np.all(np.isin(types, (0, 1))):
             raise ValueError("cell_types: every entry must be 0 or 1")

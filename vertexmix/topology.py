@@ -17,7 +17,9 @@ The edge is rotated by pi/2 about its midpoint and given the length
 and ``R`` gain it (each gains one). Vertex ``i`` now joins ``U, L, R`` and ``j`` joins
 ``D, L, R``. The numbers of vertices, edges and cells never change.
 
-A T1 is skipped when ``U`` or ``D`` is a triangle (it would drop below 3 sides), when
+A T1 is undone when it would leave any of the four cells with a non-positive area (the
+new vertices, 0.75 l_c either side of the old midpoint, can poke through a cell narrower
+than that). A T1 is skipped when ``U`` or ``D`` is a triangle (it would drop below 3 sides), when
 ``L`` or ``R`` already has ``MAX_SIDES`` sides, when the four cells are not distinct, on a
 free boundary, and when any of the four cells took part in another T1 in the same step
 (two T1s that share a vertex always share a cell). Candidates are processed in the order
@@ -30,7 +32,7 @@ import numba as nb
 import numpy as np
 
 from .energy import other_cell
-from .geometry import min_image, wrap
+from .geometry import min_image, signed_area, wrap
 
 T1_NEW_LENGTH_FACTOR = 1.5
 """A new edge is born at ``1.5 l_c``: long enough that thermal noise at the paper's
@@ -82,63 +84,99 @@ def _third_cell(vertex_cells, v, c1, c2):
 
 
 @nb.njit(cache=True)
+def t1_cells(candidate, cell_vertices, cell_nverts, vertex_cells, stamps, step):
+    """The cells ``(U, D, L, R)`` and vertices ``(i, j)`` of a T1 on the short edge
+    ``candidate = c * MAX_SIDES + k``, or ``U = -1`` when the T1 is not allowed now."""
+    max_sides = cell_vertices.shape[1]
+    u = candidate // max_sides
+    k = candidate % max_sides
+    nu = cell_nverts[u]
+    i = cell_vertices[u, k]
+    j = cell_vertices[u, (k + 1) % nu]
+    d = other_cell(vertex_cells, i, j, u)
+    left = _third_cell(vertex_cells, i, u, d) if d >= 0 else -1
+    right = _third_cell(vertex_cells, j, u, d) if d >= 0 else -1
+    if d < 0 or left < 0 or right < 0 or left == right:
+        return -1, -1, -1, -1, i, j
+    if stamps[u] == step or stamps[d] == step or stamps[left] == step or stamps[right] == step:
+        return -1, -1, -1, -1, i, j
+    if nu <= 3 or cell_nverts[d] <= 3:
+        return -1, -1, -1, -1, i, j
+    if cell_nverts[left] >= max_sides or cell_nverts[right] >= max_sides:
+        return -1, -1, -1, -1, i, j
+    return u, d, left, right, i, j
+
+
+@nb.njit(cache=True)
+def t1_execute(u, d, left, right, i, j, positions, cell_vertices, cell_nverts, vertex_cells,
+               box, new_length):
+    """Do the T1 of edge ``i -> j`` between ``U = u`` and ``D = d`` (module doc); undo it
+    and return False if one of the four cells would be left with a non-positive area."""
+    max_sides = cell_vertices.shape[1]
+    four = (u, d, left, right)
+    saved_rows = np.empty((4, max_sides), dtype=cell_vertices.dtype)
+    for q in range(4):
+        saved_rows[q, :] = cell_vertices[four[q], :]
+    saved_n = (cell_nverts[u], cell_nverts[d], cell_nverts[left], cell_nverts[right])
+    saved_vc_i = vertex_cells[i, :].copy()
+    saved_vc_j = vertex_cells[j, :].copy()
+    old = (positions[i, 0], positions[i, 1], positions[j, 0], positions[j, 1])
+    # geometry: rotate the edge by pi/2 about its midpoint; i moves towards U
+    dx = min_image(positions[j, 0] - positions[i, 0], box[0])
+    dy = min_image(positions[j, 1] - positions[i, 1], box[1])
+    length = np.sqrt(dx * dx + dy * dy)
+    if length == 0.0:
+        dx, dy, length = 1.0, 0.0, 1.0
+    mx = positions[i, 0] + 0.5 * dx
+    my = positions[i, 1] + 0.5 * dy
+    nx = -dy / length * 0.5 * new_length
+    ny = dx / length * 0.5 * new_length
+    positions[i, 0] = wrap(mx + nx, box[0])
+    positions[i, 1] = wrap(my + ny, box[1])
+    positions[j, 0] = wrap(mx - nx, box[0])
+    positions[j, 1] = wrap(my - ny, box[1])
+    # topology: U loses j, D loses i, L gains j before i, R gains i before j
+    _remove_at(cell_vertices, cell_nverts, u, _find(cell_vertices, cell_nverts[u], u, j))
+    _remove_at(cell_vertices, cell_nverts, d, _find(cell_vertices, cell_nverts[d], d, i))
+    _insert_at(cell_vertices, cell_nverts, left,
+               _find(cell_vertices, cell_nverts[left], left, i), j)
+    _insert_at(cell_vertices, cell_nverts, right,
+               _find(cell_vertices, cell_nverts[right], right, j), i)
+    _replace(vertex_cells, i, d, right)
+    _replace(vertex_cells, j, u, left)
+    for q in range(4):
+        c = four[q]
+        if signed_area(positions, cell_vertices, c, cell_nverts[c], box) <= 0.0:
+            for r in range(4):
+                cell_vertices[four[r], :] = saved_rows[r, :]
+                cell_nverts[four[r]] = saved_n[r]
+            vertex_cells[i, :] = saved_vc_i
+            vertex_cells[j, :] = saved_vc_j
+            positions[i, 0], positions[i, 1], positions[j, 0], positions[j, 1] = old
+            return False
+    return True
+
+
+@nb.njit(cache=True)
 def apply_t1s(
     candidates, n_candidates, positions, cell_vertices, cell_nverts, vertex_cells, box,
     new_length, stamps, step,
 ):
-    """Do the T1s on the listed short edges (``c * MAX_SIDES + k``, edge ``k`` of cell
-    ``U = c``) and return how many were done. ``stamps[cell] == step`` marks cells already
-    touched in this step."""
-    max_sides = cell_vertices.shape[1]
+    """Do the allowed T1s on the listed short edges, in order, and return how many were
+    done. ``stamps[cell] == step`` marks cells already touched in this step."""
     done = 0
     for m in range(n_candidates):
-        u = candidates[m] // max_sides
-        k = candidates[m] % max_sides
-        nu = cell_nverts[u]
-        i = cell_vertices[u, k]
-        j = cell_vertices[u, (k + 1) % nu]
-        d = other_cell(vertex_cells, i, j, u)
-        if d < 0:
+        u, d, left, right, i, j = t1_cells(candidates[m], cell_vertices, cell_nverts,
+                                           vertex_cells, stamps, step)
+        if u < 0:
             continue
-        left = _third_cell(vertex_cells, i, u, d)
-        right = _third_cell(vertex_cells, j, u, d)
-        if left < 0 or right < 0 or left == right:
-            continue
-        if stamps[u] == step or stamps[d] == step or stamps[left] == step or stamps[right] == step:
-            continue
-        nd = cell_nverts[d]
-        if nu <= 3 or nd <= 3:
-            continue
-        if cell_nverts[left] >= max_sides or cell_nverts[right] >= max_sides:
-            continue
-        # geometry: rotate the edge by pi/2 about its midpoint; i moves towards U
-        dx = min_image(positions[j, 0] - positions[i, 0], box[0])
-        dy = min_image(positions[j, 1] - positions[i, 1], box[1])
-        length = np.sqrt(dx * dx + dy * dy)
-        if length == 0.0:
-            dx, dy, length = 1.0, 0.0, 1.0
-        mx = positions[i, 0] + 0.5 * dx
-        my = positions[i, 1] + 0.5 * dy
-        nx = -dy / length * 0.5 * new_length
-        ny = dx / length * 0.5 * new_length
-        positions[i, 0] = wrap(mx + nx, box[0])
-        positions[i, 1] = wrap(my + ny, box[1])
-        positions[j, 0] = wrap(mx - nx, box[0])
-        positions[j, 1] = wrap(my - ny, box[1])
-        # topology: U loses j, D loses i, L gains j before i, R gains i before j
-        _remove_at(cell_vertices, cell_nverts, u, _find(cell_vertices, nu, u, j))
-        _remove_at(cell_vertices, cell_nverts, d, _find(cell_vertices, nd, d, i))
-        _insert_at(cell_vertices, cell_nverts, left,
-                   _find(cell_vertices, cell_nverts[left], left, i), j)
-        _insert_at(cell_vertices, cell_nverts, right,
-                   _find(cell_vertices, cell_nverts[right], right, j), i)
-        _replace(vertex_cells, i, d, right)
-        _replace(vertex_cells, j, u, left)
-        stamps[u] = step
-        stamps[d] = step
-        stamps[left] = step
-        stamps[right] = step
-        done += 1
+        if t1_execute(u, d, left, right, i, j, positions, cell_vertices, cell_nverts,
+                      vertex_cells, box, new_length):
+            stamps[u] = step
+            stamps[d] = step
+            stamps[left] = step
+            stamps[right] = step
+            done += 1
     return done
 
 

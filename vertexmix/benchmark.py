@@ -1,0 +1,77 @@
+"""Speed of the Brownian kernel: steps per second versus N, on one core, CPU time.
+
+The reference setting is the one cellGPU was timed with here: Ka = 1, Kp = 1, s0 = 3.85,
+dt = 0.01, T = 0.01, l_c = 0.04, T1s on, a random Voronoi tiling (Hilbert-sorted). Time
+is ``time.process_time`` (CPU time of this process) after the kernel is compiled and the
+tissue has relaxed for a few hundred steps.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from .build import random_tissue
+from .dynamics import Brownian
+from .model import VertexModel
+from .simulation import Simulation
+
+CELLGPU_CPU_STEPS_PER_SECOND = {400: 12_000, 1600: 2_400, 6400: 510}
+"""cellGPU's CPU path, measured on these 2-core machines (issue 2)."""
+
+
+def compile_seconds() -> float:
+    """Wall time of the first call of the kernels (JIT compile, or cache load)."""
+    t0 = time.perf_counter()
+    sim = Simulation(random_tissue(16, seed=0), VertexModel(), Brownian(dt=0.01), seed=0)
+    sim.advance(2)
+    return time.perf_counter() - t0
+
+
+def measure(n_cells: int, steps: int | None = None, *, seed: int = 1) -> dict:
+    """Steps per second (CPU time) of the full step (forces, noise, T1s) for ``n_cells``."""
+    sim = Simulation(random_tissue(n_cells, seed=seed), VertexModel(ka=1.0, s0=(3.85, 3.85)),
+                     Brownian(dt=0.01, temperature=0.01, l_c=0.04), seed=seed)
+    sim.advance(200)
+    if steps is None:
+        steps = max(200, int(4e6 / n_cells))
+    t1_before = sim.t1_count
+    c0 = time.process_time()
+    sim.advance(steps)
+    cpu = time.process_time() - c0
+    rate = steps / cpu
+    arrays = [sim.tissue.positions, sim.tissue.cell_vertices, sim.tissue.cell_nverts,
+              sim.tissue.vertex_cells, sim.tissue.cell_types, sim._forces, sim._candidates,
+              sim._stamps, sim._inputs.cell_a0, sim._inputs.cell_p0]
+    return {
+        "n_cells": n_cells,
+        "steps": steps,
+        "steps_per_second": rate,
+        "ns_per_vertex_step": 1e9 / rate / sim.tissue.n_vertices,
+        "t1_per_step": (sim.t1_count - t1_before) / steps,
+        "bytes_per_cell": sum(a.nbytes for a in arrays) / n_cells,
+        "vs_cellgpu": rate / CELLGPU_CPU_STEPS_PER_SECOND[n_cells]
+        if n_cells in CELLGPU_CPU_STEPS_PER_SECOND else None,
+    }
+
+
+def table(sizes=(400, 1600, 6400, 25600)) -> list[dict]:
+    return [measure(int(n)) for n in sizes]
+
+
+def markdown(rows: list[dict]) -> str:
+    lines = ["| N | steps/s | ns per vertex-step | T1 per step | bytes/cell | x cellGPU |",
+             "|---:|---:|---:|---:|---:|---:|"]
+    for r in rows:
+        vs = f"{r['vs_cellgpu']:.1f}" if r["vs_cellgpu"] else "-"
+        lines.append(f"| {r['n_cells']} | {r['steps_per_second']:,.0f} | "
+                     f"{r['ns_per_vertex_step']:.1f} | {r['t1_per_step']:.3f} | "
+                     f"{r['bytes_per_cell']:.0f} | {vs} |")
+    return "\n".join(lines)
+
+
+def flat_cost_ratio(rows: list[dict]) -> float:
+    """Largest over smallest cost per vertex-step across the sizes (target <= 1.5)."""
+    cost = np.array([r["ns_per_vertex_step"] for r in rows])
+    return float(cost.max() / cost.min())

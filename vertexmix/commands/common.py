@@ -1,0 +1,98 @@
+"""Flags shared by the commands that build a tissue and a model (run, demo, minimize...).
+
+Every flag maps to one configuration key (see :mod:`vertexmix.config`); a flag overrides
+the same key of ``--config FILE``. Values are validated by the configuration code, so a
+bad flag gives the same one-line error as a bad file, naming the key.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+from .. import config as cfgmod
+
+FLAGS = {
+    "tissue": [("--cells", "cells", "number of cells N"),
+               ("--types", "types", "initial types: random | sorted (left half type 0)"),
+               ("--fraction", "fraction", "number fraction of type 1"),
+               ("--lloyd-steps", "lloyd_steps", "Lloyd relaxation steps of the initial tiling")],
+    "model": [("--s0", "s0", "mean preferred shape index s_av"),
+              ("--delta", "delta", "shape disparity Delta = s0_2 - s0_1"),
+              ("--a0-ratio", "a0_ratio", "preferred-area ratio alpha = A0_2 / A0_1"),
+              ("--ka", "ka", "area stiffness Ka"),
+              ("--kp", "kp", "perimeter stiffness Kp"),
+              ("--gamma", "gamma", "heterotypic line tension")],
+    "dynamics": [("--dt", "dt", "time step"),
+                 ("--temperature", "temperature", "temperature T"),
+                 ("--mu", "mu", "vertex mobility mu"),
+                 ("--l-c", "l_c", "T1 threshold edge length")],
+    "run": [("--steps", "steps", "number of time steps"),
+            ("--seed", "seed", "random seed (tissue, types and noise)"),
+            ("--write-every", "write_every", "trajectory frame period in steps"),
+            ("--checkpoint-every", "checkpoint_every", "checkpoint period in steps"),
+            ("--analyze-every", "analyze_every", "live analysis period in steps (0: off)")],
+}
+
+
+def add_config_args(parser: argparse.ArgumentParser,
+                    sections=("tissue", "model", "dynamics", "run")) -> None:
+    """Add ``--config FILE`` and one flag per configuration key of ``sections``."""
+    parser.add_argument("--config", metavar="FILE", help="TOML configuration file")
+    for section in sections:
+        group = parser.add_argument_group(section)
+        for flag, key, text in FLAGS[section]:
+            default = cfgmod.DEFAULTS[section][key]
+            group.add_argument(flag, dest=f"cfg_{section}_{key}", metavar="X", default=None,
+                               help=f"{text} (default {default})")
+
+
+def _parse(text: str):
+    for conv in (int, float):
+        try:
+            return conv(text)
+        except ValueError:
+            pass
+    return text
+
+
+def config_from_args(args: argparse.Namespace, base: dict | None = None) -> dict:
+    """The validated configuration: defaults < ``base`` < ``--config FILE`` < flags."""
+    raw: dict = {s: dict(t) for s, t in (base or {}).items()}
+    if getattr(args, "config", None):
+        from_file = cfgmod.load(args.config)
+        for section, table in from_file.items():
+            raw.setdefault(section, {}).update(table)
+    for section, flags in FLAGS.items():
+        for _, key, _ in flags:
+            value = getattr(args, f"cfg_{section}_{key}", None)
+            if value is not None:
+                raw.setdefault(section, {})[key] = _parse(value)
+    return cfgmod.validate(raw)
+
+
+def tissue_model_from_args(args: argparse.Namespace):
+    """``(tissue, model)`` built from the flags and ``--config``."""
+    tissue, model, _, _ = cfgmod.build(config_from_args(args))
+    return tissue, model
+
+
+def add_json_flag(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--json", action="store_true",
+                        help="print one JSON object on stdout instead of text")
+
+
+def emit(summary: dict, as_json: bool, title: str = "") -> None:
+    """Print a summary as one JSON object, or as aligned ``key: value`` lines."""
+    if as_json:
+        print(json.dumps(summary, default=float))
+        return
+    if title:
+        print(title)
+    width = max((len(k) for k in summary), default=0)
+    for key, value in summary.items():
+        if isinstance(value, float):
+            value = f"{value:.6g}"
+        print(f"  {key:<{width}}  {value}")
+    sys.stdout.flush()
