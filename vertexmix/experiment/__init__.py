@@ -1,0 +1,20 @@
+"""Analysis of microscopy data of two-cell-type monolayers (paper: "Experimental Results",
+"Image processing and analysis", Fig. 6, S10, S11).
+
+The pipeline, one module per step:
+
+* :mod:`.nuclei`     two-channel TIFF stacks -> nuclei (centroid, area, type-channel intensity);
+* :mod:`.classify`   type-channel intensities -> two cell types, with a confidence;
+* :mod:`.tables`     CSV tables ``frame,x,y,type[,id]`` in and out (CellProfiler users start here);
+* :mod:`.neighbors`  Voronoi neighbours of the nuclei of a frame within the field of view;
+* :mod:`.observables` per-type DP(t), number ratio(t), g(r) -- through
+  :mod:`vertexmix.analysis`, the same code as for simulations;
+* :mod:`.shapes`     shape index ``P/sqrt(A)`` of cell outlines, per-type statistics and
+  Welch's t-test;
+* :mod:`.synthetic`  two-channel fluorescence images rendered from a tissue or a typed point set;
+* :mod:`.plots`      Fig. 6b-e-like figures.
+
+Units: image coordinates are pixels, ``x`` = column and ``y`` = row, with the centre of
+pixel ``(row 0, column 0)`` at ``(0, 0)``; a ``pixel_size`` (µm per pixel) converts
+lengths to µm. Time is in frames unless a ``time_step`` (hours per frame) is given.
+"""

@@ -1,0 +1,148 @@
+"""Observables of the co-culture experiments, computed with the simulation's own analysis
+code (:mod:`vertexmix.analysis.mixing`, :mod:`vertexmix.analysis.structure`).
+
+Per frame (time point) of a sample:
+
+* ``dp_by_type[b]``: composition-corrected demixing parameter of type ``b``,
+  ``DP_b = (<N_s/N_t>_b - x_b) / (1 - x_b)`` (Fig. 6e), with ``N_s``/``N_t`` the same-type
+  and all Voronoi neighbours of a cell, the average over the interior cells of type ``b``
+  (see :mod:`.neighbors`) and ``x_b`` the number fraction of type ``b`` among all nuclei
+  of the frame; ``dp`` is eq. 3 averaged over all interior cells;
+* ``dp_null_sd[b]``: standard deviation of ``DP_b`` under random relabelling of the same
+  cells (types shuffled, ``n_null`` times), the scale of "zero within noise";
+* ``ratio = n_1 / n_0``, the number ratio of the two types (Fig. S10c);
+* ``g_ab(r)`` for the pairs (0,0), (0,1), (1,1) with the translation edge correction of
+  the finite field of view (Fig. S11c).
+
+Monotypic controls (one cell type, half of the cells tagged with a second dye, Fig. 6e and
+S11a) go through exactly the same functions; their DP should stay near 0.
+
+Time is ``frame * time_step`` (hours when ``time_step`` is in hours per frame; frames when
+it is 1). Lengths are multiplied by ``pixel_size`` (µm per px; 1 keeps px).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..analysis import mixing, structure
+from .neighbors import VoronoiFrame, voronoi_neighbors
+
+
+@dataclass
+class FrameObservables:
+    """Demixing observables of one frame (module docstring)."""
+
+    frame: int
+    time: float
+    n_nuclei: int
+    n_interior: int
+    n_by_type: dict[int, int]
+    fractions: dict[int, float]
+    dp_by_type: dict[int, float]
+    dp: float
+    ratio: float
+    dp_null_sd: dict[int, float] = field(default_factory=dict)
+
+    def to_dict(self) -> dict:
+        """JSON-ready dict; type keys become strings, NaN becomes None."""
+        def clean(v):
+            return None if isinstance(v, float) and not np.isfinite(v) else v
+
+        def keyed(d):
+            return {str(k): clean(float(v)) if isinstance(v, float) else v for k, v in d.items()}
+
+        return {"frame": self.frame, "time": self.time, "n_nuclei": self.n_nuclei,
+                "n_interior": self.n_interior,
+                "n_by_type": {str(k): int(v) for k, v in self.n_by_type.items()},
+                "fractions": keyed(self.fractions), "dp_by_type": keyed(self.dp_by_type),
+                "dp": clean(self.dp), "ratio": clean(self.ratio),
+                "dp_null_sd": keyed(self.dp_null_sd)}
+
+
+def frame_observables(points: np.ndarray, types: np.ndarray,
+                      window: tuple[float, float, float, float] | None = None, *,
+                      frame: int = 0, time_step: float = 1.0, n_null: int = 100,
+                      seed: int | None = 0, source: str = "frame"
+                      ) -> tuple[FrameObservables, VoronoiFrame]:
+    """Observables of one frame of nuclei ``points`` (N, 2) with ``types`` (N,) in the field
+    ``window`` (px); returns them and the Voronoi neighbours."""
+    t = np.asarray(types, dtype=np.int64)
+    vf = voronoi_neighbors(points, window, source=source)
+    n_by = {b: int(np.sum(t == b)) for b in (0, 1)}
+    n = max(t.size, 1)
+    fr = {b: n_by[b] / n for b in (0, 1)}
+    frac_arr = [fr[0], fr[1]]
+    dpb = mixing.demixing_by_type(t, vf.pairs, include=vf.interior, fractions=frac_arr)
+    dpb = {b: float(dpb.get(b, np.nan)) for b in (0, 1)}
+    dp = mixing.demixing_parameter(t, vf.pairs, include=vf.interior)
+    null = {}
+    if n_null > 0:
+        rng = np.random.default_rng(seed)
+        samples = np.array([[mixing.demixing_by_type(s, vf.pairs, include=vf.interior,
+                                                     fractions=frac_arr).get(b, np.nan)
+                             for b in (0, 1)]
+                            for s in (rng.permutation(t) for _ in range(n_null))])
+        with np.errstate(invalid="ignore"):
+            null = {b: float(np.nanstd(samples[:, b], ddof=1))
+                    if np.isfinite(samples[:, b]).sum() > 1 else float("nan") for b in (0, 1)}
+    ratio = n_by[1] / n_by[0] if n_by[0] else float("nan")
+    obs = FrameObservables(frame=int(frame), time=float(frame) * float(time_step),
+                           n_nuclei=int(t.size), n_interior=int(vf.interior.sum()),
+                           n_by_type=n_by, fractions=fr, dp_by_type=dpb, dp=float(dp),
+                           ratio=float(ratio), dp_null_sd=null)
+    return obs, vf
+
+
+def pair_correlations(frames: Iterable[tuple[np.ndarray, np.ndarray]],
+                      window: tuple[float, float, float, float], *, r_max: float | None = None,
+                      n_bins: int = 40, pixel_size: float = 1.0
+                      ) -> list[structure.PairCorrelation]:
+    """``g_ab(r)`` of each frame ``(points px, types)`` with the finite-window edge
+    correction; ``r`` in px times ``pixel_size``. ``r_max`` (same unit) defaults to a
+    quarter of the window's shorter side."""
+    x0, y0, x1, y1 = (float(v) * pixel_size for v in window)
+    win = (x0, y0, x1, y1)
+    if r_max is None:
+        r_max = 0.25 * min(x1 - x0, y1 - y0)
+    out = []
+    for pts, typ in frames:
+        out.append(structure.pair_correlation(np.asarray(pts) * pixel_size,
+                                              np.asarray(typ, dtype=np.int64), r_max, n_bins,
+                                              window=win))
+    return out
+
+
+def average_pair_correlation(results: list[structure.PairCorrelation]
+                             ) -> structure.PairCorrelation:
+    """Frames combined as a ratio of sums (:func:`vertexmix.analysis.structure.average`)."""
+    return structure.average(results)
+
+
+def series_rows(results: list[FrameObservables]) -> list[dict]:
+    """Flat rows (one per frame) for a CSV of DP(t), ratio(t) and counts."""
+    rows = []
+    for o in results:
+        rows.append({"frame": o.frame, "time": o.time, "n_nuclei": o.n_nuclei,
+                     "n_interior": o.n_interior, "n_type0": o.n_by_type[0],
+                     "n_type1": o.n_by_type[1], "x_type1": o.fractions[1],
+                     "ratio_1_0": o.ratio, "dp": o.dp, "dp_type0": o.dp_by_type[0],
+                     "dp_type1": o.dp_by_type[1],
+                     "dp_null_sd_type0": o.dp_null_sd.get(0, float("nan")),
+                     "dp_null_sd_type1": o.dp_null_sd.get(1, float("nan"))})
+    return rows
+
+
+def rows_to_csv(rows: list[dict]) -> str:
+    """CSV text of a list of flat dicts with the same keys (floats to 6 significant digits)."""
+    if not rows:
+        return ""
+    keys = list(rows[0])
+    lines = [",".join(keys)]
+    for r in rows:
+        lines.append(",".join(f"{r[k]:.6g}" if isinstance(r[k], float) else str(r[k])
+                              for k in keys))
+    return "\n".join(lines) + "\n"
