@@ -61,8 +61,9 @@ def brownian_steps(
     forces, candidates, stamps,
 ):
     """Advance ``n_steps`` steps in place. Returns ``(steps_done, t1_done, bad_cell)``;
-    ``bad_cell >= 0`` means cell ``bad_cell`` inverted (or went NaN) after ``steps_done``
-    complete steps, and the arrays must be discarded."""
+    ``bad_cell >= 0`` means cell ``bad_cell`` is inverted (or NaN) in the state reached
+    after ``steps_done`` steps, and the arrays must be discarded. The state returned
+    with ``bad_cell = -1`` has been checked."""
     noise = math.sqrt(2.0 * mu * temperature * dt)
     new_length = T1_NEW_LENGTH_FACTOR * l_c
     nv = positions.shape[0]
@@ -103,7 +104,12 @@ def brownian_steps(
             for v in range(nv):
                 positions[v, 0] = wrap(positions[v, 0] + step * forces[v, 0], box[0])
                 positions[v, 1] = wrap(positions[v, 1] + step * forces[v, 1], box[1])
-    return n_steps, t1_done, -1
+    # check the final state too, so that no caller ever sees (or writes) an inverted cell
+    _, _, bad = accumulate_forces(
+        positions, cell_vertices, cell_nverts, vertex_cells, cell_types, cell_a0, cell_p0,
+        ka, kp, gamma, box, forces, 0.0, candidates,
+    )
+    return n_steps, t1_done, bad
 
 
 def check_steps(steps) -> int:

@@ -90,7 +90,7 @@ class Simulation:
         self.t1_count += int(t1)
         if bad >= 0:
             raise SimulationError(
-                f"step {self.step + 1}: cell {bad} inverted or its area became NaN; the run is "
+                f"after step {self.step}: cell {bad} inverted or its area became NaN; the run is "
                 f"numerically unstable. Likely cause: dt = {g.dt} is too large for "
                 f"Ka = {self.model.ka} (explicit Euler with Ka = 100 is unstable above "
                 f"dt of about 0.002); lower dt."
