@@ -146,3 +146,70 @@ def rows_to_csv(rows: list[dict]) -> str:
         lines.append(",".join(f"{r[k]:.6g}" if isinstance(r[k], float) else str(r[k])
                               for k in keys))
     return "\n".join(lines) + "\n"
+
+
+@dataclass
+class SampleResult:
+    """Everything computed for one sample (a table or an image stack)."""
+
+    source: str
+    window: tuple[float, float, float, float]
+    frames: list[FrameObservables]
+    points: dict[int, np.ndarray]
+    """nucleus centres (N, 2) px per frame"""
+    types: dict[int, np.ndarray]
+    classification: dict[int, dict] = field(default_factory=dict)
+    """per frame, :meth:`Classification.to_dict` (image input only)"""
+    extra: dict[int, dict[str, np.ndarray]] = field(default_factory=dict)
+    """per frame, per-nucleus measurements (area, intensity, ...; image input only)"""
+
+    def frame_dicts(self) -> list[dict]:
+        out = []
+        for o in self.frames:
+            d = o.to_dict()
+            if o.frame in self.classification:
+                d["classification"] = self.classification[o.frame]
+            out.append(d)
+        return out
+
+
+def analyze_table(table, *, window: tuple[float, float, float, float] | None = None,
+                  time_step: float = 1.0, n_null: int = 100) -> SampleResult:
+    """Observables of every frame of a :class:`~.tables.NucleiTable`; ``window`` (px)
+    defaults to the bounding box of all its nuclei (the same for every frame)."""
+    if window is None:
+        window = (float(table.x.min()), float(table.y.min()), float(table.x.max()),
+                  float(table.y.max()))
+    res = SampleResult(table.source, tuple(window), [], {}, {})
+    for f in table.frames:
+        pts, typ = table.select(int(f))
+        obs, _ = frame_observables(pts, typ, window, frame=int(f), time_step=time_step,
+                                   n_null=n_null, source=f"{table.source} frame {int(f)}")
+        res.frames.append(obs)
+        res.points[int(f)], res.types[int(f)] = pts, typ
+    return res
+
+
+def analyze_stack(stack, *, frames=None, time_step: float = 1.0, n_null: int = 100,
+                  threshold: float | None = None, method: str = "otsu", bright_type: int = 1,
+                  progress: bool = True, **segment_kw) -> SampleResult:
+    """Segment, classify and analyse the frames of a :class:`~.nuclei.TiffStack` one at a
+    time (types are classified per frame, so slow bleaching does not matter);
+    ``segment_kw`` go to :func:`~.nuclei.segment_nuclei`."""
+    from .classify import classify_types
+    from .nuclei import image_window, iter_stack_nuclei
+
+    window = image_window(stack.shape)
+    res = SampleResult(str(stack.path), window, [], {}, {})
+    for f, nuc in iter_stack_nuclei(stack, frames=frames, progress=progress, **segment_kw):
+        src = f"{stack.path} frame {f}"
+        cl = classify_types(nuc.intensity, threshold=threshold, method=method,
+                            bright_type=bright_type, source=src)
+        obs, _ = frame_observables(nuc.points, cl.types, window, frame=f, time_step=time_step,
+                                   n_null=n_null, source=src)
+        res.frames.append(obs)
+        res.points[f], res.types[f] = nuc.points, cl.types
+        res.classification[f] = cl.to_dict()
+        res.extra[f] = {"area": nuc.area, "intensity": nuc.intensity,
+                        "intensity_raw": nuc.intensity_raw, "p_type1": cl.probability}
+    return res
