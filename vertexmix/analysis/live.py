@@ -1,0 +1,65 @@
+"""Analysis during a run: an operation that measures demixing every ``period`` steps.
+
+    sim = Simulation(tissue, model, Brownian(), seed=1)
+    writer = TrajectoryWriter("run.h5", 1000, sim)
+    sim.operations += [LiveAnalyzer(writer, 100), writer]
+    sim.run(100_000)
+
+At each trigger it stores, through ``writer.append_series(name, step, value)``, the time
+series (units: DP dimensionless, radii in sqrt(<A0>)):
+
+* ``dp``                          DP over all cells (eq. 3);
+* ``dp_by_type``                  (2,) composition-corrected DP of types 0 and 1;
+* ``cluster_radius``              (2,) mean radius of gyration of the clusters of >= 2 cells
+                                  of each type (see :mod:`vertexmix.analysis.mixing`);
+* ``largest_cluster_fraction``    (2,) largest cluster / cells of that type;
+* ``centroids``                   (N, 2) wrapped cell centres (only with
+                                  ``store_centroids=True``), for an MSD sampled more finely
+                                  than the frames.
+
+With ``writer=None`` the samples are kept in memory in :attr:`LiveAnalyzer.series` (a dict
+of lists of ``(step, value)``), handy in a notebook.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import ConfigError
+from ..geometry import cell_centroids
+from .trajectory import frame_observables
+
+SERIES = ("dp", "dp_by_type", "cluster_radius", "largest_cluster_fraction")
+
+
+class LiveAnalyzer:
+    """An operation (``period`` in steps) measuring DP and clusters of ``sim.tissue``."""
+
+    def __init__(self, writer, period: int, *, store_centroids: bool = False) -> None:
+        if isinstance(period, bool) or not isinstance(period, (int, np.integer)) or period < 1:
+            raise ConfigError(f"analyze period: expected a whole number >= 1, got {period!r}")
+        self.writer = writer
+        self.period = int(period)
+        self.store_centroids = bool(store_centroids)
+        self.series: dict[str, list] = {name: [] for name in SERIES}
+        self.last: dict | None = None
+
+    def __call__(self, sim) -> None:
+        c = cell_centroids(sim.tissue)
+        obs = frame_observables(sim.tissue, c)
+        if self.store_centroids:
+            obs["centroids"] = c
+        self.last = obs
+        for name, value in obs.items():
+            if self.writer is None:
+                self.series.setdefault(name, []).append((sim.step, np.copy(value)))
+            else:
+                self.writer.append_series(name, sim.step, value)
+
+    def values(self, name: str) -> tuple[np.ndarray, np.ndarray]:
+        """``(steps, values)`` of a series kept in memory (``writer=None``)."""
+        if name not in self.series:
+            raise KeyError(f"no series {name!r} (has: {', '.join(self.series)})")
+        rows = self.series[name]
+        return (np.array([s for s, _ in rows], dtype=np.int64),
+                np.array([v for _, v in rows], dtype=np.float64))

@@ -1,0 +1,123 @@
+"""``vertexmix analyze TRAJ.h5 [TRAJ2.h5 ...] --out DIR [--json]``: demixing and transport.
+
+Streams every trajectory frame by frame and writes to ``DIR`` (each file atomically):
+``timeseries.csv`` (DP, per-type DP, cluster radii, largest-cluster fractions vs time,
+mean +- standard error over the runs), ``msd.csv``, ``gr.csv``, ``summary.json`` (keys in
+docs/cli_analyze.md) and the plots ``dp.png`` (DP vs log time), ``cluster_radius.png``,
+``gr.png`` (with the exponential envelope), ``msd.png`` (log-log, diffusive fit) and
+``snapshot.png`` (last frame of the first run). Several trajectories are an ensemble:
+they must be sampled at the same times (the common prefix of frames is used).
+"""
+
+from __future__ import annotations
+
+import io
+import json
+from pathlib import Path
+
+from .common import add_json_flag, emit
+
+
+def register(sub) -> None:
+    p = sub.add_parser("analyze", help="DP, clusters, g(r), MSD and D_eff of trajectories",
+                       description=__doc__.split("\n\n")[0])
+    p.add_argument("trajectories", nargs="+", metavar="TRAJ.h5", help="trajectory file(s)")
+    p.add_argument("--out", required=True, metavar="DIR", help="output folder")
+    p.add_argument("--every", type=int, default=1, metavar="K",
+                   help="analyse every K-th frame (default 1)")
+    p.add_argument("--plateau-fraction", type=float, default=0.25, metavar="F",
+                   help="last fraction of the frames taken as the plateau (DP_f, R, g(r); "
+                        "default 0.25)")
+    p.add_argument("--r-max", type=float, default=None, metavar="R",
+                   help="largest r of g(r) (default half the box)")
+    p.add_argument("--bin-width", type=float, default=0.05, metavar="DR",
+                   help="bin width of g(r) (default 0.05)")
+    p.add_argument("--fit-range", type=float, nargs=2, default=None, metavar=("T0", "T1"),
+                   help="lag-time window of the diffusive MSD fit (default 0.1 to 0.5 of "
+                        "the run)")
+    p.add_argument("--no-plots", action="store_true", help="write tables only")
+    add_json_flag(p)
+    p.set_defaults(func=main)
+
+
+def _csv(columns: dict) -> str:
+    names = list(columns)
+    buf = io.StringIO()
+    buf.write(",".join(names) + "\n")
+    rows = zip(*(columns[n] for n in names), strict=True)
+    for row in rows:
+        buf.write(",".join(f"{float(v):.10g}" for v in row) + "\n")
+    return buf.getvalue()
+
+
+def main(args) -> int:
+    from ..analysis import structure
+    from ..analysis.trajectory import analyze_trajectory, ensemble_curves, summarize
+    from ..analysis.transport import fit_diffusion
+    from ..atomic import write_text
+
+    if not 0 < args.plateau_fraction <= 1:
+        raise ValueError(f"--plateau-fraction: must lie in (0, 1], got {args.plateau_fraction}")
+    if args.bin_width <= 0:
+        raise ValueError(f"--bin-width: must be positive, got {args.bin_width}")
+    runs = [analyze_trajectory(p, every=args.every, gr_fraction=args.plateau_fraction,
+                               plateau_fraction=args.plateau_fraction, r_max=args.r_max,
+                               bin_width=args.bin_width, fit_range=args.fit_range)
+            for p in args.trajectories]
+    summary = summarize(runs)
+    curves = ensemble_curves(runs)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    ts_keys = ["time", "step", "dp", "dp_sem"] + [
+        f"{name}_type{b}{sem}" for name in ("dp", "cluster_radius", "largest_cluster_fraction")
+        for b in (0, 1) for sem in ("", "_sem")]
+    write_text(out / "timeseries.csv", _csv({k: curves[k] for k in ts_keys}))
+    msd_keys = ["msd", "msd_sem", "msd_type0", "msd_type0_sem", "msd_type1", "msd_type1_sem"]
+    write_text(out / "msd.csv", _csv({"lag_time": curves["msd_t"],
+                                      **{k: curves[k] for k in msd_keys}}))
+    gr = structure.average([r.gr for r in runs])
+    gcols = {"r": gr.r}
+    for key in ((0, 0), (0, 1), (1, 1), "all"):
+        name = "all" if key == "all" else f"{key[0]}{key[1]}"
+        gcols[f"g_{name}"] = gr.g[key]
+        gcols[f"g_{name}_err"] = gr.g_err[key]
+    write_text(out / "gr.csv", _csv(gcols))
+    files = ["timeseries.csv", "msd.csv", "gr.csv", "summary.json"]
+    if not args.no_plots:
+        files += _plots(out, runs, curves, gr, summary, fit_diffusion)
+    summary["outputs"] = files
+    write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
+    emit(summary, args.json, title=f"analysis of {len(runs)} trajectory(ies) -> {out}")
+    return 0
+
+
+def _plots(out: Path, runs, curves, gr, summary, fit_diffusion) -> list[str]:
+    import matplotlib.pyplot as plt
+
+    from .. import plot_analysis as pa
+    from ..analysis.structure import fit_envelope
+    from ..atomic import savefig
+
+    written = []
+
+    def save(ax, name):
+        savefig(ax.figure, out / name, dpi=130)
+        plt.close(ax.figure)
+        written.append(name)
+
+    n = summary["n_runs"]
+    save(pa.plot_dp(curves, dp_final=summary["dp_final"], t_half=summary["t_half"], n_runs=n),
+         "dp.png")
+    save(pa.plot_cluster_radius(curves, dispersed=summary["cluster_radius_type"]),
+         "cluster_radius.png")
+    d = summary["cluster_radius_type"]
+    env = fit_envelope(gr.r, gr.g[(d, d)], sigma=gr.g_err[(d, d)])
+    save(pa.plot_gr(gr, pair=(d, d), fit=env), "gr.png")
+    fit = None
+    if curves["msd_t"].size > 2:
+        fit = fit_diffusion(curves["msd_t"], curves["msd"], summary["msd_fit_range"])
+    save(pa.plot_msd(curves, fit=fit, d_eff=summary["d_eff"]), "msd.png")
+    last = runs[0]
+    save(pa.plot_snapshot(last.final_tissue, title=f"t = {last.times[-1]:.4g}  "
+                          f"({Path(last.path).name})"), "snapshot.png")
+    return written
