@@ -1,0 +1,402 @@
+"""T1 energy barriers: one edge shrunk to zero length in a relaxed tissue, and the
+symmetric four-cell cluster (paper: "Zero-temperature T1 energy barriers", Fig. 5, S6-S8).
+
+Tissue barrier. The tissue is first relaxed with FIRE (energy ``E_0``). A chosen edge of
+relaxed length ``l_0`` is then held at ``l_k = l_0 (1 - k / n_steps)``, ``k = 0..n_steps``
+(default 20 equal steps), minimizing everything else at each ``l_k`` starting from the
+previous minimum (:func:`vertexmix.minimize.minimize` with ``held_edge``). The profile is
+``E(l_k)`` and the barrier ``E_b = E(l = 0) - E_0`` (energy units Kp <A0>).
+
+Classes. An edge has four cells (see :mod:`vertexmix.topology`): the pair ``U, D`` that
+share it (they lose contact in the T1) and the ends ``L, R`` (they gain it). Its class is
+``"PP|EE"``: the types of the pair and of the ends, each written as ``00``, ``01`` or
+``11`` (9 classes). The 3:1 classes are a single cell of the minority type among three of
+the other: ``00|01`` and ``11|01`` (minority at an end: it invades between the pair),
+``01|00`` and ``01|11`` (minority in the pair: it leaves). Signed disparities:
+``Delta_s = s0[minority] - s0[majority]`` and ``alpha_s = A0[majority] / A0[minority]``;
+``delta E_b(Delta) = E_b(Delta_s = +Delta) - E_b(Delta_s = -Delta)``.
+
+Four-cell barrier: see :func:`four_cell_cluster` and :func:`four_cell_barrier`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import ConfigError
+from .minimize import FIRE, ZERO_LENGTH, edge_length, minimize
+from .model import VertexModel
+from .tissue import MAX_SIDES, Tissue
+
+PAIR_CODES = ("00", "01", "11")
+CLASS_NAMES = tuple(f"{p}|{e}" for p in PAIR_CODES for e in PAIR_CODES)
+"""The 9 edge classes ``"pair|ends"``; index ``3 * (types of pair) + (types of ends)``."""
+
+MINORITY_AT_END = {"00|01": 1, "11|01": 0}
+MINORITY_IN_PAIR = {"01|00": 1, "01|11": 0}
+BARRIER_FIRE = FIRE(tol=1e-12, max_steps=20_000)
+"""FIRE settings of the relaxed tissue and of the final ``l = 0`` minimization. The paper's
+1e-13 lies at the rounding floor of the forces at Ka = 100; 1e-12 changes energies by far
+less than 1e-12. The step cap is lower than the paper's 1e5 because a minimization that
+has not converged by 2e4 steps is, in these fluid tissues, almost always a T1 flip-flop
+(an edge elsewhere that keeps collapsing and re-forming) that never converges: such
+profiles are counted in ``n_unconverged``."""
+PROFILE_TOL = 1e-6
+"""Force tolerance of the intermediate ``0 < l < l_0`` minimizations (they only carry the
+tissue along the path and draw the profile; energy error ~ tol^2 / stiffness)."""
+DEFAULT_STEPS = 20
+
+
+def class_index(name: str) -> int:
+    """Index of a class name such as ``"00|01"`` (raises :class:`ConfigError`)."""
+    if name not in CLASS_NAMES:
+        raise ConfigError(f"class: unknown edge class {name!r}; choose one of {CLASS_NAMES}")
+    return CLASS_NAMES.index(name)
+
+
+@dataclass
+class EdgeTable:
+    """Every unique edge of a tissue: ``vertices`` (Ne, 2), ``cells`` (Ne, 4) as
+    ``U, D, L, R`` (pair first, -1 where missing), ``classes`` (Ne,) index into
+    :data:`CLASS_NAMES` (-1: not four distinct cells, no T1 possible)."""
+
+    vertices: np.ndarray
+    cells: np.ndarray
+    classes: np.ndarray
+
+    def of_class(self, name: str) -> np.ndarray:
+        """Indices of the edges of class ``name``."""
+        return np.flatnonzero(self.classes == class_index(name))
+
+    def counts(self) -> dict[str, int]:
+        return {n: int(np.sum(self.classes == k)) for k, n in enumerate(CLASS_NAMES)}
+
+
+def edge_table(tissue: Tissue) -> EdgeTable:
+    """Classify every edge of ``tissue`` by the types of its four cells (module doc)."""
+    e = tissue.edges()
+    vc = tissue.vertex_cells
+    ci, cj = vc[e[:, 0]], vc[e[:, 1]]
+    shared = (ci[:, :, None] == cj[:, None, :]) & (ci[:, :, None] >= 0)
+    in_i = shared.any(axis=2)  # which cells of vertex i are on the edge
+    in_j = shared.any(axis=1)
+    ok = (in_i.sum(axis=1) == 2) & (in_j.sum(axis=1) == 2)
+    rows = np.arange(e.shape[0])
+    pair = np.sort(np.where(in_i, ci, np.iinfo(np.int32).max), axis=1)[:, :2]
+    cells = np.column_stack([pair, ci[rows, np.argmin(in_i, axis=1)],
+                             cj[rows, np.argmin(in_j, axis=1)]]).astype(np.int64)
+    cells[~ok] = -1
+    valid = ok & np.all(cells >= 0, axis=1)
+    distinct = valid.copy()
+    srt = np.sort(cells, axis=1)
+    distinct &= np.all(srt[:, 1:] != srt[:, :-1], axis=1)
+    types = tissue.cell_types[np.maximum(cells, 0)]
+    cls = 3 * (types[:, 0] + types[:, 1]) + types[:, 2] + types[:, 3]
+    cls = np.where(distinct, cls, -1)
+    return EdgeTable(e.astype(np.int64), cells, cls.astype(np.int64))
+
+
+def signed_disparity(model: VertexModel, name: str) -> dict | None:
+    """``Delta_s`` and ``alpha_s`` of a 3:1 class (module doc), or None for the others."""
+    minority = MINORITY_AT_END.get(name, MINORITY_IN_PAIR.get(name))
+    if minority is None:
+        return None
+    major = 1 - minority
+    return {"delta_s": model.s0[minority] - model.s0[major],
+            "alpha_s": model.a0[major] / model.a0[minority],
+            "minority_type": minority,
+            "role": "end" if name in MINORITY_AT_END else "pair"}
+
+
+@dataclass
+class BarrierProfile:
+    """``E(l)`` along the shrinking of one edge: ``lengths`` (l_0 ... 0), ``energies``,
+    ``e0`` (relaxed energy), ``barrier = E(0) - e0``, ``converged`` (every step reached the
+    force tolerance), ``edge`` (vertex ids) and ``class_name``."""
+
+    lengths: np.ndarray
+    energies: np.ndarray
+    e0: float
+    barrier: float
+    converged: bool
+    edge: tuple[int, int]
+    class_name: str = ""
+    max_force: float = 0.0
+
+    def as_dict(self) -> dict:
+        return {"edge": list(self.edge), "class": self.class_name, "barrier": self.barrier,
+                "e0": self.e0, "converged": self.converged, "max_force": self.max_force,
+                "profile": {"length": self.lengths.tolist(),
+                            "energy_minus_e0": (self.energies - self.e0).tolist()}}
+
+
+def shrink_edge(tissue: Tissue, model: VertexModel, edge: tuple[int, int], *,
+                n_steps: int = DEFAULT_STEPS, fire: FIRE = BARRIER_FIRE,
+                profile_tol: float = PROFILE_TOL, e0: float | None = None,
+                start_length: float | None = None, class_name: str = "") -> BarrierProfile:
+    """Hold ``edge`` at ``l_k = l_0 (1 - k/n_steps)`` and minimize at each (module doc).
+
+    ``tissue`` should already be relaxed; ``e0`` defaults to its energy at ``l_0``.
+    ``start_length`` replaces ``l_0`` (the four-cell cluster starts from ``l_H``). The
+    first and last points use ``fire.tol``, the others ``max(profile_tol, fire.tol)``;
+    ``converged`` refers to the last (the barrier).
+    """
+    if isinstance(n_steps, bool) or not isinstance(n_steps, (int, np.integer)) or n_steps < 1:
+        raise ConfigError(f"steps: expected a whole number >= 1, got {n_steps!r}")
+    i, j = int(edge[0]), int(edge[1])
+    l0 = edge_length(tissue, i, j) if start_length is None else float(start_length)
+    lengths = l0 * (1.0 - np.arange(n_steps + 1) / n_steps)
+    energies = np.empty(n_steps + 1)
+    current, ok, fmax = tissue, True, 0.0
+    loose = fire.replace(tol=max(float(profile_tol), fire.tol))
+    for k, length in enumerate(lengths):
+        f = fire if k in (0, n_steps) else loose
+        r = minimize(current, model, f, held_edge=(i, j), length=length)
+        if r.bad_cell >= 0:
+            raise ConfigError(f"edge ({i}, {j}): cell {r.bad_cell} inverted at l = {length:.4g}")
+        current = r.tissue
+        energies[k] = r.energy
+    ok, fmax = r.converged, r.max_force
+    e_ref = energies[0] if e0 is None else float(e0)
+    return BarrierProfile(lengths, energies, e_ref, float(energies[-1] - e_ref), bool(ok),
+                          (i, j), class_name, fmax)
+
+
+def edge_barrier(tissue: Tissue, model: VertexModel, index: int, *, relaxed: bool = False,
+                 n_steps: int = DEFAULT_STEPS, fire: FIRE = BARRIER_FIRE) -> BarrierProfile:
+    """Barrier of edge ``index`` of ``tissue.edges()`` after relaxing the tissue (skipped if
+    ``relaxed``). The index refers to the relaxed tissue (T1s may renumber edges)."""
+    if not relaxed:
+        r = minimize(tissue, model, fire)
+        tissue, e0 = r.tissue, r.energy
+    else:
+        e0 = None
+    table = edge_table(tissue)
+    n = table.vertices.shape[0]
+    if isinstance(index, bool) or not isinstance(index, (int, np.integer)) or not 0 <= index < n:
+        raise ConfigError(f"edge: index {index!r} does not exist (the tissue has {n} edges, "
+                          f"0..{n - 1})")
+    k = int(table.classes[index])
+    if k < 0:
+        raise ConfigError(f"edge: edge {index} does not have four distinct cells")
+    return shrink_edge(tissue, model, tuple(table.vertices[index]), n_steps=n_steps,
+                       fire=fire, e0=e0, class_name=CLASS_NAMES[k])
+
+
+@dataclass
+class ClassSample:
+    """Barriers of many edges of one class: ``barriers``, their ``mean`` and standard
+    error ``se``, the ``profiles``, and the number of tissues used."""
+
+    class_name: str
+    barriers: np.ndarray
+    profiles: list = field(default_factory=list)
+    n_tissues: int = 0
+    n_unconverged: int = 0
+
+    @property
+    def mean(self) -> float:
+        return float(self.barriers.mean())
+
+    @property
+    def se(self) -> float:
+        n = self.barriers.size
+        return float(self.barriers.std(ddof=1) / np.sqrt(n)) if n > 1 else float("nan")
+
+    def as_dict(self, profiles: bool = False) -> dict:
+        d = {"class": self.class_name, "n_edges": int(self.barriers.size), "mean": self.mean,
+             "se": self.se, "n_tissues": self.n_tissues, "n_unconverged": self.n_unconverged}
+        if profiles:
+            d["profiles"] = [p.as_dict()["profile"] for p in self.profiles]
+        return d
+
+
+def sample_class(model: VertexModel, name: str, n_edges: int = 250, *, n_cells: int = 80,
+                 seed: int = 0, tissue: Tissue | None = None, max_tissues: int = 1000,
+                 n_steps: int = DEFAULT_STEPS, fire: FIRE = BARRIER_FIRE) -> ClassSample:
+    """Barriers of ``n_edges`` random edges of class ``name``.
+
+    With ``tissue`` given, edges come from that one tissue (relaxed first; at most as many
+    as it has). Otherwise from fresh random tissues of ``n_cells`` cells with random 50:50
+    types (as in the paper: N = 80, 250 edges), each relaxed with FIRE, until ``n_edges``
+    are done. A class absent from every tissue tried raises :class:`ConfigError`.
+    """
+    from .build import assign_types, random_tissue
+
+    k = class_index(name)
+    rng = np.random.default_rng(seed)
+    barriers, profiles, n_t, n_bad = [], [], 0, 0
+    while len(barriers) < n_edges and n_t < (1 if tissue is not None else max_tissues):
+        if tissue is not None:
+            t = tissue
+        else:
+            s1, s2 = rng.integers(0, 2**31, size=2)
+            t = assign_types(random_tissue(n_cells, seed=int(s1)), "random", seed=int(s2))
+        r = minimize(t, model, fire)
+        n_t += 1
+        table = edge_table(r.tissue)
+        idx = np.flatnonzero(table.classes == k)
+        rng.shuffle(idx)
+        for e in idx[: n_edges - len(barriers)]:
+            p = shrink_edge(r.tissue, model, tuple(table.vertices[e]), n_steps=n_steps,
+                            fire=fire, e0=r.energy, class_name=name)
+            barriers.append(p.barrier)
+            profiles.append(p)
+            n_bad += not p.converged
+    if not barriers:
+        where = "the tissue" if tissue is not None else f"{n_t} random tissues"
+        raise ConfigError(f"class: no edge of class {name!r} in {where}")
+    return ClassSample(name, np.asarray(barriers), profiles, n_t, n_bad)
+
+
+def differential_barrier(s_av: float, delta: float, *, role: str = "end", n_edges: int = 250,
+                         seed: int = 0, **kw) -> dict:
+    """``delta E_b(Delta) = E_b(Delta_s = +Delta) - E_b(Delta_s = -Delta)`` for the 3:1
+    classes with the minority cell at an end (``role="end"``) or in the pair."""
+    model_kw = {k: kw.pop(k) for k in ("ka", "kp", "a0_ratio", "gamma") if k in kw}
+    model = VertexModel.bidisperse(s_av, delta, **model_kw)
+    names = ("00|01", "11|01") if role == "end" else ("01|00", "01|11")
+    if role not in ("end", "pair"):
+        raise ConfigError(f"role: expected 'end' or 'pair', got {role!r}")
+    a = sample_class(model, names[0], n_edges, seed=seed, **kw)  # minority type 1
+    b = sample_class(model, names[1], n_edges, seed=seed, **kw)  # minority type 0
+    # Delta_s = s0[minority] - s0[majority]: +Delta for minority type 1 when delta > 0
+    plus, minus = (a, b) if delta >= 0 else (b, a)
+    return {"delta": delta, "role": role, "eb_plus": plus.mean, "se_plus": plus.se,
+            "eb_minus": minus.mean, "se_minus": minus.se,
+            "delta_eb": plus.mean - minus.mean, "se": float(np.hypot(plus.se, minus.se))}
+
+
+# ---------------------------------------------------------------- symmetric four-cell cluster
+HEX_EDGE = float(np.sqrt(2.0 / (3.0 * np.sqrt(3.0))))
+"""Edge length ``l_H`` of a regular hexagon of unit area (0.6204)."""
+FOUR_CELL_KA = 1000.0
+FOUR_CELL_FIRE = FIRE(dt_start=0.002, dt_max=0.01, tol=1e-10, l_c=0.0)
+"""Ka = 1000 needs a smaller dt_max; forces at Ka = 1000 have a rounding floor near 1e-12,
+so tol = 1e-10 (energy error ~ tol^2 / Ka, negligible); no T1s in the cluster."""
+
+
+def four_cell_cluster(box: float = 10.0) -> Tissue:
+    """Four unit-area regular hexagons around one horizontal edge, free outer boundary.
+
+    Cells: 0 = L, 1 = R (the ends, type 0), 2 = U, 3 = D (the pair sharing the central
+    edge, type 1). The central edge is vertices ``(0, 1)``, length :data:`HEX_EDGE`. The
+    cluster sits in the middle of a periodic box of side ``box`` (no cell sees an image).
+    """
+    a = HEX_EDGE
+    h = a * np.sqrt(3.0) / 2.0
+    pts = {"i": (-a / 2, 0), "j": (a / 2, 0), "p": (-a, h), "r": (a, h), "q": (-a, -h),
+           "s": (a, -h), "u1": (a / 2, 2 * h), "u2": (-a / 2, 2 * h), "d1": (-a / 2, -2 * h),
+           "d2": (a / 2, -2 * h), "l1": (-2 * a, h), "l2": (-2.5 * a, 0), "l3": (-2 * a, -h),
+           "r1": (2 * a, -h), "r2": (2.5 * a, 0), "r3": (2 * a, h)}
+    names = list(pts)
+    rings = [["i", "p", "l1", "l2", "l3", "q"],  # L
+             ["j", "s", "r1", "r2", "r3", "r"],  # R
+             ["i", "j", "r", "u1", "u2", "p"],  # U
+             ["j", "i", "q", "d1", "d2", "s"]]  # D
+    positions = np.asarray([pts[n] for n in names]) + box / 2
+    cv = np.full((4, MAX_SIDES), -1, dtype=np.int32)
+    vc = np.full((len(names), 3), -1, dtype=np.int32)
+    fill = np.zeros(len(names), dtype=np.int64)
+    for c, ring in enumerate(rings):
+        for k, n in enumerate(ring):
+            v = names.index(n)
+            cv[c, k] = v
+            vc[v, fill[v]] = c
+            fill[v] += 1
+    return Tissue(np.array([box, box]), positions, cv, np.full(4, 6), vc,
+                  np.array([0, 0, 1, 1]))
+
+
+def four_cell_model(s0_pair: float, s0_other: float, a0_ratio: float = 1.0, *,
+                    ka: float = FOUR_CELL_KA, kp: float = 1.0) -> VertexModel:
+    """Model of the cluster: type 0 = ends, type 1 = pair; ``a0_ratio = A0_pair/A0_other``
+    with the mean preferred area of the four cells kept at 1."""
+    alpha = float(a0_ratio)
+    if not alpha > 0:
+        raise ConfigError(f"a0_ratio: must be > 0, got {a0_ratio!r}")
+    a_other = 2.0 / (1.0 + alpha)
+    return VertexModel(ka=ka, kp=kp, a0=(a_other, alpha * a_other), s0=(s0_other, s0_pair))
+
+
+def four_cell_barrier(s0_pair: float, s0_other: float | None = None, a0_ratio: float = 1.0, *,
+                      n_steps: int = 40, ka: float = FOUR_CELL_KA,
+                      fire: FIRE = FOUR_CELL_FIRE) -> BarrierProfile:
+    """Barrier of the symmetric four-cell cluster (paper SI, Fig. S6-S7).
+
+    The shared edge is held at ``l_k = l_H (1 - k/n_steps)``, each minimization started from
+    the previous one; ``barrier = E(0) - E(l_H)``. For one cell type the barrier vanishes
+    for ``s0 >= 3.812`` (the pair cells can become regular pentagons at l = 0).
+    """
+    s0_other = s0_pair if s0_other is None else s0_other
+    model = four_cell_model(s0_pair, s0_other, a0_ratio, ka=ka)
+    return shrink_edge(four_cell_cluster(), model, (0, 1), n_steps=n_steps, fire=fire,
+                       start_length=HEX_EDGE, class_name="11|00")
+
+
+def four_cell_map(s0_pair_values, s0_other_values, a0_ratio: float = 1.0,
+                  **kw) -> np.ndarray:
+    """Barriers on a grid, shape ``(len(s0_other_values), len(s0_pair_values))``."""
+    return np.array([[four_cell_barrier(sp, so, a0_ratio, **kw).barrier
+                      for sp in s0_pair_values] for so in s0_other_values])
+
+
+def four_cell_area_map(a0_ratios, s0_values, **kw) -> np.ndarray:
+    """Barriers over (area ratio ``A0_pair/A0_other``, s0 of all four cells), shape
+    ``(len(s0_values), len(a0_ratios))``; ratios > 1 put the big cells in the pair."""
+    return np.array([[four_cell_barrier(s, s, r, **kw).barrier for r in a0_ratios]
+                     for s in s0_values])
+
+
+def plot_profiles(profiles, path, *, title: str = "") -> None:
+    """PNG of ``E(l) - E_0`` against ``l`` for one or more profiles."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .atomic import savefig
+
+    fig, ax = plt.subplots(figsize=(5, 3.6))
+    for p in profiles:
+        ax.plot(p.lengths, p.energies - p.e0, "-", lw=1, alpha=0.8 if len(profiles) < 10 else 0.3,
+                marker="o" if len(profiles) == 1 else None, ms=3)
+    ax.axhline(0.0, color="0.5", lw=0.5)
+    ax.set_xlabel("held edge length l")
+    ax.set_ylabel("E(l) - E_0")
+    ax.invert_xaxis()
+    if title:
+        ax.set_title(title, fontsize=9)
+    fig.tight_layout()
+    savefig(fig, path, dpi=150)
+    plt.close(fig)
+
+
+def plot_map(values, x, y, path, *, xlabel: str, ylabel: str, title: str = "") -> None:
+    """PNG heat map of barriers ``values[len(y), len(x)]``."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .atomic import savefig
+
+    fig, ax = plt.subplots(figsize=(5, 4))
+    im = ax.pcolormesh(x, y, values, shading="nearest", cmap="coolwarm",
+                       vmin=0.0, vmax=max(float(np.max(values)), 1e-6))
+    fig.colorbar(im, ax=ax, label="barrier E(0) - E(l_H)")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    if title:
+        ax.set_title(title, fontsize=9)
+    fig.tight_layout()
+    savefig(fig, path, dpi=150)
+    plt.close(fig)
+
+
+__all__ = ["CLASS_NAMES", "HEX_EDGE", "ZERO_LENGTH", "BarrierProfile", "ClassSample",
+           "EdgeTable", "differential_barrier", "edge_barrier", "edge_table",
+           "four_cell_area_map", "four_cell_barrier", "four_cell_cluster", "four_cell_map",
+           "sample_class", "shrink_edge", "signed_disparity"]
