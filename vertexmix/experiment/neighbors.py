@@ -62,6 +62,8 @@ def voronoi_neighbors(points: np.ndarray, window: tuple[float, float, float, flo
     if not np.all(np.isfinite(pts)):
         raise ConfigError(f"{source}: nucleus coordinates contain NaN or infinity")
     n = pts.shape[0]
+    if n < 3:
+        raise ConfigError(f"{source}: {n} nuclei; a Voronoi tessellation needs at least 3")
     if window is None:
         lo, hi = (pts.min(axis=0), pts.max(axis=0)) if n else (np.zeros(2), np.ones(2))
         window = (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1]))
@@ -69,8 +71,6 @@ def voronoi_neighbors(points: np.ndarray, window: tuple[float, float, float, flo
     if not (x1 > x0 and y1 > y0):
         raise ConfigError(f"{source}: window {window!r} must be (xmin, ymin, xmax, ymax) "
                           "with xmax > xmin and ymax > ymin")
-    if n < 3:
-        raise ConfigError(f"{source}: {n} nuclei; a Voronoi tessellation needs at least 3")
     uniq = np.unique(pts, axis=0)
     if uniq.shape[0] != n:
         raise ConfigError(f"{source}: {n - uniq.shape[0]} nuclei sit at the same position "

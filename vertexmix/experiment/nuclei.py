@@ -12,7 +12,10 @@ the nuclei of one frame with scikit-image:
 3. an automatic (Otsu) threshold of the flat-fielded image, holes filled;
 4. splitting of touching nuclei: markers are the maxima of the smoothed distance
    transform at least ``diameter / 3`` apart, then a watershed of the distance map;
-5. a size filter: objects outside ``[min_area, max_area]`` px^2 are dropped.
+5. a size filter: objects outside ``[min_area, max_area]`` px^2 are dropped, and a
+   contrast filter: objects whose peak is less than ``min_snr`` (10) noise SDs above the
+   background (median and MAD of the pixels below threshold) are dropped, so an image of
+   pure noise has no nuclei.
 
 For each nucleus it records the centroid (px; ``x`` = column, ``y`` = row, pixel centres
 at integers), the area (px^2) and the mean type-channel intensity inside the nucleus,
@@ -222,16 +225,19 @@ def _illumination(img: np.ndarray, width: float) -> np.ndarray:
 def segment_nuclei(nuclear: np.ndarray, type_channel: np.ndarray | None = None, *,
                    diameter: float | None = None, sigma: float = 1.0,
                    min_area: float | None = None, max_area: float | None = None,
-                   threshold: float | None = None, type_dark: float | None = None,
+                   threshold: float | None = None, min_snr: float = 10.0,
+                   type_dark: float | None = None,
                    keep_labels: bool = False, source: str = "image") -> Nuclei:
     """Find the nuclei of one frame (see the module docstring for the steps).
 
     ``diameter``: typical nuclear diameter in px (estimated when None); ``sigma``: smoothing
     in px; ``min_area``/``max_area``: size filter in px^2 (defaults ``0.15`` and ``4`` times
     the area of a disc of that diameter); ``threshold``: a fixed threshold of the
-    flat-fielded image (1 = local mean) instead of Otsu's; ``type_dark``: the camera offset
-    of the type channel (default: the nuclear channel's dark level). ``source`` names the input in
-    error messages. Raises :class:`ConfigError` when no nuclei are found.
+    flat-fielded image (1 = local mean) instead of Otsu's; ``min_snr``: a nucleus's peak
+    must exceed the background median by this many background noise SDs; ``type_dark``:
+    the camera offset of the type channel (default: the nuclear channel's dark level).
+    ``source`` names the input in error messages. Raises :class:`ConfigError` when no
+    nuclei are found.
     """
     from skimage.feature import peak_local_max
     from skimage.filters import threshold_otsu
@@ -285,9 +291,19 @@ def segment_nuclei(nuclear: np.ndarray, type_channel: np.ndarray | None = None, 
     area = np.bincount(labels.ravel(), minlength=len(peaks) + 1).astype(np.float64)
     keep = (area >= min_area) & (area <= max_area)
     keep[0] = False
+    # contrast filter: a nucleus must stand out of the background noise (pure noise
+    # passes any automatic threshold, but not this)
+    bg_vals = flat[::2, ::2][~mask[::2, ::2]]
+    if bg_vals.size:
+        bg = float(np.median(bg_vals))
+        noise = 1.4826 * float(np.median(np.abs(bg_vals - bg))) + 1e-12
+        peak = np.zeros(area.shape[0])
+        peak[1:] = ndi.maximum(flat, labels, np.arange(1, area.shape[0]))
+        keep &= peak > bg + min_snr * noise
     if not keep.any():
         raise ConfigError(f"{source}: no nuclei found (no object of {min_area:.0f}..."
-                          f"{max_area:.0f} px^2; check the diameter)")
+                          f"{max_area:.0f} px^2 standing {min_snr:g} noise SDs above the "
+                          "background; is this the nuclear channel?)")
     lut = np.zeros(area.shape[0], dtype=np.int32)
     lut[keep] = np.arange(1, int(keep.sum()) + 1)
     labels = lut[labels]
