@@ -61,7 +61,8 @@ def register(subparsers) -> None:
     q.add_argument("--type-channel", type=int, default=1)
     q.add_argument("--axes", default=None, help="axes of the TIFF, e.g. TCYX (default: "
                    "from the file)")
-    q.add_argument("--frames", default=None, metavar="A:B[:S]", help="frames to analyse")
+    q.add_argument("--frames", default=None, metavar="A:B[:S]",
+                   help="frames to analyse: a slice or one frame number (default: all)")
     q.add_argument("--diameter", type=float, default=None, help="nuclear diameter, px "
                    "(default: estimated)")
     q.add_argument("--min-area", type=float, default=None, help="px^2")
@@ -224,8 +225,13 @@ def _run_images(args) -> int:
                        type_channel=args.type_channel, axes=args.axes) as st:
             frames = None
             if args.frames:
-                parts = [int(v) if v else None for v in args.frames.split(":")]
-                frames = range(st.n_frames)[slice(*parts)]
+                try:
+                    parts = [int(v) if v else None for v in args.frames.split(":")]
+                except ValueError:
+                    raise ValueError(f"--frames: expected A:B[:S] or one frame number, got "
+                                     f"{args.frames!r}") from None
+                frames = (range(st.n_frames)[slice(*parts)] if ":" in args.frames
+                          else [parts[0]])
             res = ob.analyze_stack(st, frames=frames, time_step=units[0], n_null=args.null,
                                    progress=not args.no_progress, **cls, **seg)
             tab = table_from_frames([(f, res.points[f], res.types[f], res.extra[f])
@@ -282,7 +288,8 @@ def _run_shapes(args) -> int:
                                               stats=sq, names=args.names)))
     outputs.append(str(plots.shape_histograms(a, t, args.out / "area_hist.png", stats=sa,
                                               names=args.names,
-                                              quantity=f"cell area ({lunit}$^2$)")))
+                                              quantity=f"cell area ({lunit}$^2$)",
+                                              title="Cell area per type", reference=None)))
     summary = {"command": "shapes", "files": files, "n_cells": int(q.size),
                "names": list(args.names), "shape_index": sq.to_dict(), "area": sa.to_dict(),
                "area_unit": f"{lunit}^2", "outputs": outputs}

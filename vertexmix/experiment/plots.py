@@ -30,9 +30,12 @@ def _save(fig: Figure, path: str | Path, dpi: int = 120) -> Path:
 
 def shape_histograms(q: np.ndarray, types: np.ndarray, path: str | Path, *,
                      stats=None, names: Sequence[str] = DEFAULT_NAMES,
-                     quantity: str = "shape index $P/\\sqrt{A}$") -> Path:
-    """Fig. 6b: normalised histograms of the shape index (or another quantity) per type,
-    with mean +- SD and Welch's p-value in the legend when ``stats`` is given."""
+                     quantity: str = "shape index $P/\\sqrt{A}$",
+                     title: str = "Shape index per cell type",
+                     reference: float | None = 3.813) -> Path:
+    """Fig. 6b (S10b for areas): normalised histograms of the shape index (or another
+    quantity) per type, mean +- SD in the legend, Welch's p-value in the title when
+    ``stats`` is given; ``reference`` draws a dashed line (the rigidity point s0* = 3.81)."""
     fig = Figure(figsize=(5.5, 4))
     ax = fig.add_subplot()
     q, types = np.asarray(q), np.asarray(types)
@@ -46,8 +49,8 @@ def shape_histograms(q: np.ndarray, types: np.ndarray, path: str | Path, *,
         ax.hist(x, bins=bins, density=True, alpha=0.6, color=TYPE_COLORS[b], label=lab,
                 edgecolor="k", linewidth=0.4)
         ax.axvline(x.mean(), color=TYPE_COLORS[b], lw=2)
-    ax.axvline(3.813, color="gray", ls="--", lw=1, label="$s_0^* = 3.81$")
-    title = "Shape index per cell type"
+    if reference is not None:
+        ax.axvline(reference, color="gray", ls="--", lw=1, label=f"$s_0^* = {reference:.3g}$")
     if stats is not None and np.isfinite(stats.p):
         title += f" (Welch t-test p = {stats.p:.2g})"
     ax.set(xlabel=quantity, ylabel="probability density", title=title)
