@@ -1,0 +1,103 @@
+"""``vertexmix minimize [flags | --config FILE | --frame TRAJ.h5:INDEX]``: FIRE to the
+nearest energy minimum (T1s allowed), reporting energy, shape index and convergence."""
+
+from __future__ import annotations
+
+import argparse
+
+from .common import add_config_args, add_json_flag, emit
+
+
+def add_source_args(p: argparse.ArgumentParser) -> None:
+    """Tissue/model flags (as ``run``), ``--seed`` and ``--frame TRAJ.h5:INDEX``."""
+    add_config_args(p, sections=("tissue", "model"))
+    p.add_argument("--seed", dest="cfg_run_seed", metavar="X", default=None,
+                   help="random seed of the tissue and the types (default 1)")
+    p.add_argument("--frame", metavar="TRAJ.h5:INDEX",
+                   help="start from frame INDEX of a trajectory (its model is used)")
+
+
+def add_fire_args(p: argparse.ArgumentParser, tol: float = 1e-13,
+                  max_steps: int = 100_000) -> None:
+    g = p.add_argument_group("FIRE")
+    g.add_argument("--tol", type=float, default=tol,
+                   help=f"stop when the largest vertex force is below this (default {tol:g})")
+    g.add_argument("--max-steps", type=int, default=max_steps,
+                   help=f"step cap (default {max_steps})")
+    g.add_argument("--dt-start", type=float, default=None, help="initial FIRE time step")
+    g.add_argument("--dt-max", type=float, default=None, help="largest FIRE time step")
+    g.add_argument("--l-c", type=float, default=0.04,
+                   help="T1 threshold edge length during minimization (default 0.04)")
+
+
+def fire_from_args(args, base=None):
+    from ..minimize import FIRE
+
+    kw = {"tol": args.tol, "max_steps": args.max_steps, "l_c": args.l_c}
+    if args.dt_start is not None:
+        kw["dt_start"] = args.dt_start
+    if args.dt_max is not None:
+        kw["dt_max"] = args.dt_max
+    return (base or FIRE()).replace(**kw)
+
+
+def load_tissue_model(args):
+    """``(tissue, model)`` from ``--frame`` or from the tissue/model flags and config."""
+    from .common import tissue_model_from_args
+
+    if args.frame:
+        from ..errors import ConfigError
+        from ..io import Trajectory
+
+        given = [k for k, v in vars(args).items()
+                 if k.startswith("cfg_") and v is not None] + (["config"] if args.config else [])
+        if given:
+            raise ConfigError("frame: --frame takes the tissue and model from the trajectory; "
+                              "do not combine it with --config or tissue/model flags")
+        path, sep, index = args.frame.rpartition(":")
+        if not sep or not path:
+            raise ConfigError(f"frame: expected TRAJ.h5:INDEX, got {args.frame!r}")
+        try:
+            i = int(index)
+        except ValueError:
+            raise ConfigError(f"frame: INDEX must be a whole number, got {index!r}") from None
+        with Trajectory(path) as traj:
+            return traj.tissue(i), traj.model
+    return tissue_model_from_args(args)
+
+
+def register(sub) -> None:
+    p = sub.add_parser("minimize", help="FIRE energy minimization of a tissue",
+                       description=__doc__)
+    add_source_args(p)
+    add_fire_args(p)
+    p.add_argument("--png", metavar="PATH", help="picture of the relaxed tissue")
+    add_json_flag(p)
+    p.set_defaults(func=main)
+
+
+def main(args) -> int:
+    import numpy as np
+
+    from ..geometry import shape_indices
+    from ..minimize import minimize
+
+    tissue, model = load_tissue_model(args)
+    r = minimize(tissue, model, fire_from_args(args))
+    if r.bad_cell >= 0:
+        from ..errors import SimulationError
+
+        raise SimulationError(f"minimize: cell {r.bad_cell} inverted after {r.steps} steps; "
+                              "try a smaller --dt-max")
+    summary = {"energy": r.energy, "energy_per_cell": r.energy / r.tissue.n_cells,
+               "mean_shape_index": float(np.mean(shape_indices(r.tissue))),
+               "max_force": r.max_force, "converged": r.converged, "steps": r.steps,
+               "t1_count": r.t1_count, "n_cells": r.tissue.n_cells, "tol": args.tol}
+    if args.png:
+        from ..plot import save_snapshot
+
+        per_cell = r.energy / r.tissue.n_cells
+        save_snapshot(r.tissue, args.png, title=f"FIRE minimum, E/N = {per_cell:.5g}")
+        summary["png"] = args.png
+    emit(summary, args.json, title="FIRE minimization")
+    return 0
