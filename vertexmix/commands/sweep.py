@@ -1,0 +1,80 @@
+"""``vertexmix sweep SWEEP.toml --out DIR``, ``sweep status DIR``, ``sweep collect DIR``."""
+
+from __future__ import annotations
+
+import json
+import sys
+
+from .common import add_json_flag
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "sweep", help="run an ensemble / parameter grid; 'status' and 'collect' a sweep",
+        description="vertexmix sweep SWEEP.toml --out DIR runs every run not yet done "
+                    "(local processes, or a Dask cluster with --scheduler); "
+                    "vertexmix sweep status DIR and vertexmix sweep collect DIR report on it.")
+    p.add_argument("target", metavar="SWEEP.toml | status | collect")
+    p.add_argument("folder", nargs="?", metavar="DIR", help="the sweep folder (status, collect)")
+    p.add_argument("--out", metavar="DIR", help="sweep folder (when running SWEEP.toml)")
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help="Dask scheduler address, e.g. tcp://10.0.0.5:8786 (default: local "
+                        "processes)")
+    p.add_argument("--workers", type=int, metavar="N",
+                   help="local worker processes (default: the number of cores)")
+    p.add_argument("--retry-failed", action="store_true", help="redo runs that failed")
+    p.add_argument("--dry-run", action="store_true", help="list what would run, run nothing")
+    add_json_flag(p)
+    p.set_defaults(func=main)
+
+
+def main(args) -> int:
+    from .. import sweep
+
+    if args.target in ("status", "collect"):
+        if not args.folder:
+            raise ValueError(f"sweep {args.target}: give the sweep folder DIR")
+        if args.target == "status":
+            return _status(sweep.load_manifest(args.folder), args.json)
+        result = sweep.collect(args.folder)
+        summary = {"runs": len(result["runs"]), "points": len(result["points"]),
+                   "curves": sorted(result["curves"]),
+                   "table": f"{args.folder}/collected/runs.csv"}
+        _emit(summary, args.json)
+        return 0
+    if not args.out:
+        raise ValueError("sweep: --out DIR is required to run a sweep")
+    if args.workers is not None and args.workers < 1:
+        raise ValueError(f"--workers: must be >= 1, got {args.workers}")
+    spec = sweep.load(args.target)
+    manifest = sweep.execute(spec, args.out, scheduler=args.scheduler, workers=args.workers,
+                             retry_failed=args.retry_failed, dry_run=args.dry_run,
+                             progress=not args.json and sys.stderr.isatty())
+    if args.dry_run:
+        _emit({"would_run": manifest["todo"], "n": len(manifest["todo"])}, args.json)
+        return 0
+    counts = sweep.status_counts(manifest)
+    _emit({"out": args.out, "ran": len(manifest["todo"]), **counts}, args.json)
+    return 1 if counts.get("failed") else 0
+
+
+def _status(manifest: dict, as_json: bool) -> int:
+    from ..sweep import status_counts
+
+    failed = {rid: e.get("error") for rid, e in manifest["runs"].items()
+              if e["status"] == "failed"}
+    _emit({"total": len(manifest["runs"]), **status_counts(manifest), "failed_runs": failed},
+          as_json)
+    return 0
+
+
+def _emit(obj: dict, as_json: bool) -> None:
+    if as_json:
+        print(json.dumps(obj))
+        return
+    for key, value in obj.items():
+        if isinstance(value, list):
+            value = "\n    ".join([""] + [str(v) for v in value]) if value else "-"
+        elif isinstance(value, dict):
+            value = "\n    ".join([""] + [f"{k}: {v}" for k, v in value.items()]) or "-"
+        print(f"{key}: {value}")

@@ -1,0 +1,230 @@
+"""Running a sweep: one process per core locally, or a Dask distributed cluster.
+
+Layout of the sweep folder ``OUT``::
+
+    OUT/manifest.json            sweep file, package version, status of every run
+    OUT/runs/<run_id>/           a run folder (vertexmix.runner) plus
+        result.json              the run's summary (and analysis summary), written last
+        curves.npz               its time series, when an analysis was asked for
+
+A run is *done* when its ``result.json`` exists: the disk, not the manifest, is the truth,
+so a crash of the coordinator loses nothing. Rerunning the same sweep skips done runs,
+resumes interrupted ones from their checkpoints (bit for bit the same as never stopping),
+and redoes failed ones only with ``retry_failed`` (a failure such as an unstable time
+step is deterministic and would fail again). Only the coordinator writes the manifest.
+
+Local execution uses ``spawn``ed worker processes (numba's threading layer aborts in
+forked children), one single-threaded simulation per core; numba kernels are compiled once
+per worker, from the on-disk cache. A worker that dies (killed, out of memory) breaks the
+pool: the runs it held are marked interrupted and resubmitted to a new pool, at most
+``MAX_POOL_RESTARTS`` times. On a Dask cluster the scheduler reschedules a killed worker's
+task by itself.
+"""
+
+from __future__ import annotations
+
+import json
+import multiprocessing
+import os
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool
+from pathlib import Path
+
+import numpy as np
+
+from .. import __version__
+from ..atomic import atomic_path, write_text
+from ..errors import ConfigError, TrajectoryError
+from .spec import RunSpec, Sweep
+
+MAX_POOL_RESTARTS = 3
+RESULT = "result.json"
+
+
+def run_one(spec: RunSpec, root: str) -> dict:
+    """Run (or resume) one sweep run and write its ``result.json``; returns the result."""
+    from ..runner import CHECKPOINT, TRAJECTORY, run_folder
+
+    folder = Path(root) / "runs" / spec.run_id
+    sim = None
+    if (folder / CHECKPOINT).exists() and (folder / TRAJECTORY).exists():
+        try:
+            sim = run_folder(None, folder, resume=True)
+        except (TrajectoryError, OSError, KeyError):
+            sim = None  # an unreadable leftover: start again
+    if sim is None:
+        sim = run_folder(spec.config, folder, overwrite=True)
+    result = {"run_id": spec.run_id, "replica": spec.replica, "seed": spec.config["run"]["seed"],
+              "point": spec.point, "summary": sim.summary()}
+    if "demixing" in spec.analyses:
+        from ..analysis.trajectory import analyze_trajectory
+
+        analysis = analyze_trajectory(folder / TRAJECTORY)
+        result["analysis"] = analysis.summary()
+        with atomic_path(folder / "curves.npz") as tmp, open(tmp, "wb") as fh:
+            np.savez(fh, time=analysis.times, dp=analysis.dp, dp_by_type=analysis.dp_by_type,
+                     cluster_radius=analysis.cluster_radius, msd_t=analysis.msd.t,
+                     msd=analysis.msd.msd)
+    write_text(folder / RESULT, json.dumps(result, indent=1, default=float) + "\n")
+    return result
+
+
+def _manifest_path(out: Path) -> Path:
+    return out / "manifest.json"
+
+
+def load_manifest(out: str | Path) -> dict:
+    path = _manifest_path(Path(out))
+    if not path.exists():
+        raise ConfigError(f"{path}: no sweep manifest here (run `vertexmix sweep` first)")
+    try:
+        return json.loads(path.read_text())
+    except json.JSONDecodeError as exc:
+        raise ConfigError(f"{path}: not valid JSON: {exc}") from None
+
+
+def _prepare_manifest(sweep: Sweep, out: Path, runs: list[RunSpec]) -> dict:
+    path = _manifest_path(out)
+    if path.exists():
+        manifest = load_manifest(out)
+        if manifest.get("sweep") != json.loads(json.dumps(sweep.source)):
+            raise ConfigError(f"{out}: holds a different sweep; use another --out folder")
+    else:
+        manifest = {"vertexmix_version": __version__, "sweep": sweep.source, "runs": {}}
+    for spec in runs:
+        entry = manifest["runs"].setdefault(
+            spec.run_id, {"point": spec.point, "replica": spec.replica,
+                          "seed": spec.config["run"]["seed"], "status": "pending"})
+        done = (out / "runs" / spec.run_id / RESULT).exists()
+        if done:
+            entry["status"] = "done"
+        elif entry["status"] in ("running", "done"):
+            entry["status"] = "interrupted"
+    manifest["vertexmix_version"] = __version__
+    return manifest
+
+
+def _save(out: Path, manifest: dict) -> None:
+    write_text(_manifest_path(out), json.dumps(manifest, indent=1) + "\n")
+
+
+class _Progress:
+    """One line on stderr: runs done, running, failed, and an estimate of the time left."""
+
+    def __init__(self, total: int, already_done: int, enabled: bool) -> None:
+        self.total, self.already, self.enabled = total, already_done, enabled
+        self.t0 = time.perf_counter()
+
+    def show(self, manifest: dict) -> None:
+        if not self.enabled:
+            return
+        counts = status_counts(manifest)
+        done = counts.get("done", 0)
+        new = done - self.already
+        rate = new / (time.perf_counter() - self.t0)
+        left = (self.total - done) / rate if rate > 0 else float("nan")
+        sys.stderr.write(f"\rruns: {done}/{self.total} done, {counts.get('running', 0)} "
+                         f"running, {counts.get('failed', 0)} failed, {left:6.0f} s left ")
+        sys.stderr.flush()
+
+
+def status_counts(manifest: dict) -> dict[str, int]:
+    counts: dict[str, int] = {}
+    for entry in manifest["runs"].values():
+        counts[entry["status"]] = counts.get(entry["status"], 0) + 1
+    return counts
+
+
+def _finish(manifest: dict, spec: RunSpec, error: BaseException | None, seconds: float) -> None:
+    entry = manifest["runs"][spec.run_id]
+    if error is None:
+        entry.update(status="done", error=None, seconds=round(seconds, 3))
+    else:
+        entry.update(status="failed", error=f"{type(error).__name__}: {error}")
+
+
+def execute(sweep: Sweep, out: str | Path, *, scheduler: str | None = None,
+            workers: int | None = None, retry_failed: bool = False, dry_run: bool = False,
+            progress: bool = False) -> dict:
+    """Run every run of ``sweep`` that is not done into ``out``; returns the manifest."""
+    out = Path(out)
+    runs = sweep.runs()
+    if dry_run:
+        manifest = _prepare_manifest(sweep, out, runs) if _manifest_path(out).exists() else {
+            "runs": {s.run_id: {"status": "pending", "point": s.point, "replica": s.replica,
+                                "seed": s.config["run"]["seed"]} for s in runs}}
+    else:
+        out.mkdir(parents=True, exist_ok=True)
+        manifest = _prepare_manifest(sweep, out, runs)
+        _save(out, manifest)
+    wanted = {"pending", "interrupted"} | ({"failed"} if retry_failed else set())
+    todo = [s for s in runs if manifest["runs"][s.run_id]["status"] in wanted]
+    manifest["todo"] = [s.run_id for s in todo]
+    if dry_run or not todo:
+        return manifest
+    bar = _Progress(len(runs), status_counts(manifest).get("done", 0), progress)
+    if scheduler:
+        _run_dask(todo, out, manifest, scheduler, bar)
+    else:
+        _run_local(todo, out, manifest, workers or os.cpu_count() or 1, bar)
+    if progress:
+        sys.stderr.write("\n")
+    return manifest
+
+
+def _run_local(todo: list[RunSpec], out: Path, manifest: dict, workers: int, bar) -> None:
+    ctx = multiprocessing.get_context("spawn")
+    pending = list(todo)
+    for _ in range(MAX_POOL_RESTARTS + 1):
+        if not pending:
+            return
+        broken = []
+        with ProcessPoolExecutor(max_workers=min(workers, len(pending)), mp_context=ctx) as pool:
+            started = time.perf_counter()
+            futures = {pool.submit(run_one, s, str(out)): s for s in pending}
+            for s in pending:
+                manifest["runs"][s.run_id]["status"] = "running"
+            _save(out, manifest)
+            for fut in as_completed(futures):
+                spec = futures[fut]
+                try:
+                    fut.result()
+                    _finish(manifest, spec, None, time.perf_counter() - started)
+                except BrokenProcessPool:
+                    manifest["runs"][spec.run_id]["status"] = "interrupted"
+                    broken.append(spec)
+                except Exception as exc:  # noqa: BLE001 - one run's failure is recorded
+                    _finish(manifest, spec, exc, 0.0)
+                _save(out, manifest)
+                bar.show(manifest)
+        pending = broken
+    for spec in pending:
+        _finish(manifest, spec, RuntimeError("its worker process died repeatedly"), 0.0)
+    _save(out, manifest)
+
+
+def _run_dask(todo: list[RunSpec], out: Path, manifest: dict, scheduler: str, bar) -> None:
+    try:
+        from distributed import Client
+        from distributed import as_completed as dask_completed
+    except ImportError:
+        raise ConfigError("--scheduler needs dask.distributed: pip install "
+                          "'vertexmix[cluster]'") from None
+    with Client(scheduler, timeout="30s") as client:
+        started = time.perf_counter()
+        futures = {client.submit(run_one, s, str(out.resolve()), pure=False,
+                                 key=f"vertexmix-{s.run_id}"): s for s in todo}
+        for s in todo:
+            manifest["runs"][s.run_id]["status"] = "running"
+        _save(out, manifest)
+        for fut in dask_completed(list(futures)):
+            spec = futures[fut]
+            try:
+                fut.result()
+                _finish(manifest, spec, None, time.perf_counter() - started)
+            except Exception as exc:  # noqa: BLE001 - one run's failure is recorded
+                _finish(manifest, spec, exc, 0.0)
+            _save(out, manifest)
+            bar.show(manifest)
