@@ -1,0 +1,152 @@
+"""``vertexmix barrier tissue|four-cell``: T1 energy barriers.
+
+``barrier tissue --edge K`` shrinks edge K of the relaxed tissue (index into its unique
+edges) to zero; ``barrier tissue --class 00|01 --samples 250`` samples edges of one class
+from fresh random tissues (``--cells``, default 80; or from ``--frame`` only).
+``barrier four-cell --s0 X`` (one type) or ``--s0-pair X --s0-other Y`` and
+``--a0-ratio R`` does the symmetric four-cell cluster; ``--map-s0 LO:HI:N`` or
+``--map-area LO:HI:N`` draws a barrier map instead.
+"""
+
+from __future__ import annotations
+
+from .common import add_json_flag, emit
+from .minimize import add_fire_args, add_source_args, fire_from_args, load_tissue_model
+
+
+def register(sub) -> None:
+    p = sub.add_parser("barrier", help="T1 energy barriers (tissue edges, four-cell cluster)",
+                       description=__doc__.split("\n\n")[0])
+    kinds = p.add_subparsers(dest="kind", metavar="KIND", required=True)
+    t = kinds.add_parser("tissue", help="shrink one edge, or sample an edge class")
+    add_source_args(t)
+    add_fire_args(t, tol=1e-12, max_steps=20_000)
+    sel = t.add_mutually_exclusive_group(required=True)
+    sel.add_argument("--edge", type=int, metavar="K", help="edge index (unique edges)")
+    sel.add_argument("--class", dest="edge_class", metavar="PP|EE",
+                     help="edge class: types of the pair and of the ends, e.g. 00|01")
+    t.add_argument("--samples", type=int, default=250, help="edges per class (default 250)")
+    t.add_argument("--n-steps", type=int, default=20, help="shrinking steps (default 20)")
+    t.add_argument("--png", metavar="PATH", help="plot of the profile(s) E(l) - E_0")
+    t.add_argument("--profiles", action="store_true", help="include every profile in --json")
+    add_json_flag(t)
+    t.set_defaults(func=main_tissue)
+
+    f = kinds.add_parser("four-cell", help="symmetric four-cell cluster barrier")
+    f.add_argument("--s0", type=float, help="s0 of all four cells")
+    f.add_argument("--s0-pair", type=float, help="s0 of the two cells sharing the edge")
+    f.add_argument("--s0-other", type=float, help="s0 of the two end cells")
+    f.add_argument("--a0-ratio", type=float, default=1.0,
+                   help="A0 of the pair / A0 of the ends (mean A0 = 1; default 1)")
+    f.add_argument("--ka", type=float, default=1000.0, help="area stiffness (default 1000)")
+    f.add_argument("--n-steps", type=int, default=40, help="shrinking steps (default 40)")
+    f.add_argument("--map-s0", metavar="LO:HI:N",
+                   help="map over s0 of the pair (x) and of the ends (y)")
+    f.add_argument("--map-area", metavar="LO:HI:N",
+                   help="map over the area ratio (x) and s0 of all cells (y, --s0-range)")
+    f.add_argument("--s0-range", metavar="LO:HI:N", default="3.79:3.85:7",
+                   help="s0 axis of --map-area (default 3.79:3.85:7)")
+    f.add_argument("--png", metavar="PATH", help="plot of the profile, or the map")
+    add_json_flag(f)
+    f.set_defaults(func=main_four_cell)
+
+
+def _grid(text: str, name: str):
+    import numpy as np
+
+    from ..errors import ConfigError
+
+    try:
+        lo, hi, n = text.split(":")
+        lo, hi, n = float(lo), float(hi), int(n)
+    except ValueError:
+        raise ConfigError(f"{name}: expected LO:HI:N, got {text!r}") from None
+    if n < 1:
+        raise ConfigError(f"{name}: N must be >= 1, got {n}")
+    return np.linspace(lo, hi, n)
+
+
+def main_tissue(args) -> int:
+    import numpy as np
+
+    from .. import barriers as B
+    from ..errors import ConfigError
+
+    if args.cfg_tissue_cells is None and not args.frame:
+        args.cfg_tissue_cells = "80"
+    tissue, model = load_tissue_model(args)
+    fire = fire_from_args(args, B.BARRIER_FIRE)
+    if args.edge is not None:
+        p = B.edge_barrier(tissue, model, args.edge, n_steps=args.n_steps, fire=fire)
+        out = p.as_dict()
+        out["energy_0"] = out.pop("e0")
+        if args.png:
+            B.plot_profiles([p], args.png, title=f"edge {args.edge}, class {p.class_name}")
+        emit(out if args.json else {k: v for k, v in out.items() if k != "profile"},
+             args.json, title="T1 barrier")
+        return 0
+    if args.samples < 1:
+        raise ConfigError(f"samples: must be >= 1, got {args.samples}")
+    seed = int(args.cfg_run_seed or 1)
+    s = B.sample_class(model, args.edge_class, args.samples, n_cells=tissue.n_cells,
+                       seed=seed, tissue=tissue if args.frame else None,
+                       n_steps=args.n_steps, fire=fire)
+    frac = 1.0 - np.arange(args.n_steps + 1) / args.n_steps
+    mean_profile = np.mean([p.energies - p.e0 for p in s.profiles], axis=0)
+    out = {"barrier": s.mean, **s.as_dict(profiles=args.profiles),
+           "signed_disparity": B.signed_disparity(model, args.edge_class),
+           "mean_profile": {"length_fraction": frac.tolist(),
+                            "energy_minus_e0": mean_profile.tolist()}}
+    if args.png:
+        B.plot_profiles(s.profiles, args.png,
+                        title=f"class {args.edge_class}: E_b = {s.mean:.4g} +- {s.se:.2g}")
+    emit(out if args.json else {k: v for k, v in out.items()
+                                if k not in ("mean_profile", "profiles", "signed_disparity")},
+         args.json, title=f"T1 barriers of class {args.edge_class}")
+    return 0
+
+
+def main_four_cell(args) -> int:
+    from .. import barriers as B
+    from ..errors import ConfigError
+
+    kw = {"n_steps": args.n_steps, "ka": args.ka}
+    if args.map_s0 or args.map_area:
+        if args.map_s0:
+            x = _grid(args.map_s0, "map-s0")
+            y = x
+            values = B.four_cell_map(x, y, args.a0_ratio, **kw)
+            labels = ("s0 of the pair", "s0 of the ends")
+        else:
+            x = _grid(args.map_area, "map-area")
+            y = _grid(args.s0_range, "s0-range")
+            values = B.four_cell_area_map(x, y, **kw)
+            labels = ("A0 pair / A0 ends", "s0 (all cells)")
+        if args.png:
+            B.plot_map(values, x, y, args.png, xlabel=labels[0], ylabel=labels[1],
+                       title="symmetric four-cell T1 barrier")
+        out = {"x": x.tolist(), "y": y.tolist(), "x_label": labels[0], "y_label": labels[1],
+               "barrier": values.tolist()}
+        emit(out, args.json, title="four-cell barrier map")
+        return 0
+    if args.s0 is not None:
+        if args.s0_pair is not None or args.s0_other is not None:
+            raise ConfigError("s0: give either --s0 or --s0-pair/--s0-other, not both")
+        pair = other = args.s0
+    else:
+        if args.s0_pair is None or args.s0_other is None:
+            raise ConfigError("s0: give --s0 X, or both --s0-pair X and --s0-other Y")
+        pair, other = args.s0_pair, args.s0_other
+    for name, v in (("s0", pair), ("s0", other), ("ka", args.ka)):
+        if not v > 0:
+            raise ConfigError(f"{name}: must be > 0, got {v}")
+    p = B.four_cell_barrier(pair, other, args.a0_ratio, **kw)
+    out = {"barrier": p.barrier, "s0_pair": pair, "s0_other": other,
+           "a0_ratio": args.a0_ratio, "ka": args.ka, "converged": p.converged,
+           "energy_lh": p.e0, "profile": p.as_dict()["profile"]}
+    if args.png:
+        B.plot_profiles([p], args.png, title=f"four-cell: s0 pair {pair}, ends {other}, "
+                                             f"A0 ratio {args.a0_ratio}")
+    emit(out if args.json else {k: v for k, v in out.items() if k != "profile"}, args.json,
+         title="four-cell T1 barrier")
+    return 0
