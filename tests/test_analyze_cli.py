@@ -9,7 +9,6 @@ import pytest
 import vertexmix as vm
 from vertexmix.analysis import demixing_parameter
 from vertexmix.analysis.live import LiveAnalyzer
-from vertexmix.analysis.mixing import tissue_neighbor_pairs
 from vertexmix.analysis.trajectory import analyze_trajectory, summarize
 from vertexmix.cli import main
 from vertexmix.io import Trajectory, TrajectoryWriter
@@ -46,7 +45,7 @@ def test_live_series_match_streamed_analysis(trajs):
         assert radius.shape == (61, 2)
         last = tr.tissue(-1)
         assert dp[-1] == pytest.approx(demixing_parameter(last.cell_types,
-                                                          tissue_neighbor_pairs(last)))
+                                                          last.cell_neighbor_pairs()))
     res = analyze_trajectory(trajs[0])
     assert res.dp[-1] == pytest.approx(dp[-1])
     assert np.allclose(res.dp, dp[::2])

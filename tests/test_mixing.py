@@ -11,7 +11,7 @@ from vertexmix.analysis import (
     local_demixing,
     neighbor_counts,
 )
-from vertexmix.analysis.mixing import dispersed_type, tissue_neighbor_pairs
+from vertexmix.analysis.mixing import dispersed_type
 
 A_HEX = np.sqrt(2.0 / np.sqrt(3.0))  # centre spacing of unit-area hexagons
 
@@ -19,12 +19,18 @@ A_HEX = np.sqrt(2.0 / np.sqrt(3.0))  # centre spacing of unit-area hexagons
 @pytest.fixture(scope="module")
 def random400():
     t = vm.random_tissue(400, seed=3)
-    return t, tissue_neighbor_pairs(t)
+    return t, t.cell_neighbor_pairs()
 
 
-def test_fast_neighbor_pairs_match_tissue_method(random400):
+def test_neighbor_pairs_are_the_cells_sharing_each_edge(random400):
     t, pairs = random400
-    assert np.array_equal(pairs, t.cell_neighbor_pairs())
+    expected = set()
+    for i, j in t.edges():
+        shared = sorted(set(t.vertex_cells[i]) & set(t.vertex_cells[j]))
+        assert len(shared) == 2
+        expected.add(tuple(shared))
+    assert {tuple(p) for p in pairs} == expected
+    assert np.all(pairs[:, 0] < pairs[:, 1])
 
 
 @pytest.mark.parametrize("nx", [8, 10, 16])
@@ -34,7 +40,7 @@ def test_sorted_stripes_dp_is_one_minus_boundary(nx):
     # N_s/N_t by 1/6 for both its cells, so DP = 1 - 2 E_h / (3 N) = 1 - 8 / (3 nx)
     ny = 8
     t = vm.assign_types(vm.hexagonal_tissue(nx, ny), "sorted")
-    pairs = tissue_neighbor_pairs(t)
+    pairs = t.cell_neighbor_pairs()
     n_same, n_total = neighbor_counts(t.cell_types, pairs)
     assert np.all(n_total == 6)
     hetero = int(np.sum(t.cell_types[pairs[:, 0]] != t.cell_types[pairs[:, 1]]))
@@ -106,7 +112,7 @@ def test_bad_input_messages(random400):
 
 def _centres_and_types(nx=8, ny=8):
     t = vm.hexagonal_tissue(nx, ny)
-    return t, vm.cell_centroids(t), tissue_neighbor_pairs(t)
+    return t, vm.cell_centroids(t), t.cell_neighbor_pairs()
 
 
 def test_hand_built_clusters_with_wrapping():

@@ -94,27 +94,13 @@ class Tissue:
         return np.unique(pairs, axis=0)
 
     def cell_neighbor_pairs(self) -> np.ndarray:
-        """Pairs of cells that share an edge, as an (M, 2) array with ``a < b``.
+        """Pairs of cells that share an edge, as an (M, 2) array with ``a < b``, sorted.
 
         Two cells that share several edges appear once.
         """
-        e = self.edges()
-        vc = self.vertex_cells
-        ci, cj = vc[e[:, 0]], vc[e[:, 1]]
-        # the two cells on an edge are those present at both of its vertices
-        shared = (ci[:, :, None] == cj[:, None, :]) & (ci[:, :, None] >= 0)
-        rows, cols = np.nonzero(shared.any(axis=2))
-        cells = ci[rows, cols]
-        order = np.argsort(rows, kind="stable")
-        rows, cells = rows[order], cells[order]
-        first = np.ones(rows.size, dtype=bool)
-        first[1:] = rows[1:] != rows[:-1]
-        counts = np.bincount(rows, minlength=e.shape[0])
-        two = counts[rows[first]] == 2
-        a = cells[first][two]
-        b = cells[np.flatnonzero(first)[two] + 1]
-        pairs = np.sort(np.stack([a, b], axis=1), axis=1)
-        return np.unique(pairs, axis=0)
+        from .topology import neighbor_pairs
+
+        return neighbor_pairs(self)
 
     # ------------------------------------------------------------------ invariants
     def check(self, periodic: bool = True) -> None:

@@ -191,3 +191,33 @@ def t1_at_edge(tissue, cell: int, k: int, l_c: float) -> bool:
         tissue.vertex_cells, tissue.box, T1_NEW_LENGTH_FACTOR * l_c, stamps, 0,
     )
     return n == 1
+
+
+@nb.njit(cache=True)
+def _edge_neighbors(cell_vertices, cell_nverts, vertex_cells, out):
+    """Write ``(c, d)`` with ``c < d`` for every edge of cell ``c`` shared with cell ``d``."""
+    m = 0
+    for c in range(cell_nverts.shape[0]):
+        n = cell_nverts[c]
+        for k in range(n):
+            v = cell_vertices[c, k]
+            w = cell_vertices[c, (k + 1) % n]
+            for a in range(3):
+                d = vertex_cells[v, a]
+                if d <= c:
+                    continue
+                for b in range(3):
+                    if vertex_cells[w, b] == d:
+                        out[m, 0] = c
+                        out[m, 1] = d
+                        m += 1
+    return m
+
+
+def neighbor_pairs(tissue) -> np.ndarray:
+    """The (M, 2) pairs ``a < b`` of cells that share an edge, each pair once, sorted."""
+    out = np.empty((int(tissue.cell_nverts.sum()), 2), dtype=np.int64)
+    m = _edge_neighbors(tissue.cell_vertices, tissue.cell_nverts, tissue.vertex_cells, out)
+    pairs = out[:m]
+    key = np.unique(pairs[:, 0] * tissue.n_cells + pairs[:, 1])
+    return np.stack([key // tissue.n_cells, key % tissue.n_cells], axis=1)

@@ -247,35 +247,3 @@ def dispersed_type(largest_fractions: dict[int, float]) -> int:
     if np.isnan(f0):
         return 1
     return 0 if f0 < f1 else 1
-
-
-# ---------------------------------------------------------------------------- neighbours
-@nb.njit(cache=True)
-def _edge_neighbors(cell_vertices, cell_nverts, vertex_cells, out):
-    """Write ``(c, d)`` with ``c < d`` for every edge of cell ``c`` shared with cell ``d``."""
-    m = 0
-    for c in range(cell_nverts.shape[0]):
-        n = cell_nverts[c]
-        for k in range(n):
-            v = cell_vertices[c, k]
-            w = cell_vertices[c, (k + 1) % n]
-            for a in range(3):
-                d = vertex_cells[v, a]
-                if d <= c:
-                    continue
-                for b in range(3):
-                    if vertex_cells[w, b] == d:
-                        out[m, 0] = c
-                        out[m, 1] = d
-                        m += 1
-    return m
-
-
-def tissue_neighbor_pairs(tissue) -> np.ndarray:
-    """The (M, 2) pairs ``a < b`` of cells sharing an edge, each once; the same set as
-    ``Tissue.cell_neighbor_pairs()`` in a fraction of the time (numba)."""
-    out = np.empty((int(tissue.cell_nverts.sum()), 2), dtype=np.int64)
-    m = _edge_neighbors(tissue.cell_vertices, tissue.cell_nverts, tissue.vertex_cells, out)
-    pairs = out[:m]
-    key = np.unique(pairs[:, 0] * tissue.n_cells + pairs[:, 1])
-    return np.stack([key // tissue.n_cells, key % tissue.n_cells], axis=1)

@@ -27,7 +27,6 @@ from .mixing import (
     demixing_parameter,
     dispersed_type,
     find_clusters,
-    tissue_neighbor_pairs,
 )
 from .transport import (
     MSD,
@@ -49,7 +48,7 @@ def frame_observables(tissue, centres=None) -> dict[str, np.ndarray | float]:
     """DP, per-type corrected DP, per-type mean cluster radius and largest-cluster fraction
     of one tissue (arrays are indexed by type 0, 1)."""
     c = cell_centroids(tissue) if centres is None else centres
-    pairs = tissue_neighbor_pairs(tissue)
+    pairs = tissue.cell_neighbor_pairs()
     types = tissue.cell_types
     by_type = demixing_by_type(types, pairs)
     cl = find_clusters(types, pairs, c, tissue.box)
