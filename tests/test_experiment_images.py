@@ -142,3 +142,28 @@ def test_not_a_tiff(tmp_path):
         TiffStack(p)
     with pytest.raises(ConfigError, match="no such image"):
         TiffStack(tmp_path / "missing.tif")
+
+
+def test_progress_on_stderr(stack, capsys):
+    from vertexmix.experiment.nuclei import iter_stack_nuclei
+
+    path, _ = stack
+    with TiffStack(path) as st:
+        got = [f for f, _ in iter_stack_nuclei(st, frames=[1], progress=True)]
+    assert got == [1] and "frame 1/1" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", range(5))
+def test_many_seeds_with_dimmer_images(seed):
+    tissue = assign_types(random_tissue(N, 100 + seed), "random", seed=seed)
+    frame = render_tissue(tissue, seed=seed, photons=100, illumination=0.5)
+    nuc = segment_nuclei(frame.nuclear, frame.type_channel)
+    cl = classify_types(nuc.intensity)
+    d, j = _match(frame, nuc)
+    assert np.mean(d < 2.0) >= 0.97
+    assert np.mean(cl.types[j] == frame.types[:N]) >= 0.97
+    win = image_window(frame.nuclear.shape)
+    img, _ = frame_observables(nuc.points, cl.types, win, n_null=0)
+    true, _ = frame_observables(frame.points, frame.types, win, n_null=0)
+    assert max(abs(img.dp_by_type[b] - true.dp_by_type[b]) for b in (0, 1)) < 0.03
