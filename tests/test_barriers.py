@@ -1,0 +1,83 @@
+"""T1 barriers: edge classes, the symmetric four-cell cluster, tissue barriers, bad input."""
+
+import numpy as np
+import pytest
+
+from vertexmix import barriers as B
+from vertexmix.build import assign_types, random_tissue
+from vertexmix.errors import ConfigError
+from vertexmix.geometry import regular_polygon_shape_index
+from vertexmix.minimize import ZERO_LENGTH, edge_length
+from vertexmix.model import VertexModel
+
+
+def test_four_cell_cluster_geometry():
+    t = B.four_cell_cluster()
+    t.check(periodic=False)
+    from vertexmix.geometry import cell_areas_perimeters
+
+    a, p = cell_areas_perimeters(t)
+    np.testing.assert_allclose(a, 1.0)
+    assert edge_length(t, 0, 1) == pytest.approx(B.HEX_EDGE)
+    assert B.edge_table(t).classes[0] == B.class_index("11|00")
+
+
+@pytest.mark.parametrize("s0", [3.82, 3.85])
+def test_four_cell_barrier_vanishes_above_pentagon(s0):
+    p = B.four_cell_barrier(s0)
+    assert abs(p.barrier) < 1e-8
+    assert p.lengths[0] == pytest.approx(B.HEX_EDGE) and p.lengths[-1] == 0.0
+
+
+def test_four_cell_barrier_positive_below_pentagon():
+    assert regular_polygon_shape_index(5) == pytest.approx(3.812, abs=1e-3)
+    p = B.four_cell_barrier(3.75)
+    assert p.barrier > 1e-3 and p.converged
+    # profile rises monotonically towards the 4-fold vertex, starts at E(l_H) = E_0
+    assert np.all(np.diff(p.energies) >= -1e-9)
+    # the threshold lies within 0.01 of the pentagon index 3.812
+    assert B.four_cell_barrier(3.805).barrier > 1e-5
+
+
+def test_edge_classes_match_cell_types():
+    t = assign_types(random_tissue(60, seed=3), "random", seed=4)
+    table = B.edge_table(t)
+    assert sum(table.counts().values()) == np.sum(table.classes >= 0) == len(t.edges())
+    for e in range(0, len(table.classes), 17):
+        u, d, left, right = table.cells[e]
+        i, j = table.vertices[e]
+        assert u in t.vertex_cells[i] and u in t.vertex_cells[j]
+        assert d in t.vertex_cells[i] and d in t.vertex_cells[j]
+        assert left in t.vertex_cells[i] and left not in t.vertex_cells[j]
+        assert right in t.vertex_cells[j] and right not in t.vertex_cells[i]
+        ty = t.cell_types
+        name = f"{B.PAIR_CODES[ty[u] + ty[d]]}|{B.PAIR_CODES[ty[left] + ty[right]]}"
+        assert B.CLASS_NAMES[table.classes[e]] == name
+
+
+def test_tissue_barrier_and_class_sample():
+    model = VertexModel.bidisperse(3.75, 0.1, ka=10.0)
+    t = assign_types(random_tissue(40, seed=5), "random", seed=5)
+    p = B.edge_barrier(t, model, 4, n_steps=10)
+    assert p.converged and np.isfinite(p.barrier)
+    assert p.barrier == pytest.approx(p.energies[-1] - p.e0)
+    assert p.lengths[-1] == 0.0 and ZERO_LENGTH < 1e-10
+    s = B.sample_class(model, "00|01", 3, n_cells=40, seed=2, n_steps=8)
+    assert s.barriers.size == 3 and np.isfinite(s.mean) and np.isfinite(s.se)
+    d = B.signed_disparity(model, "00|01")
+    assert d["delta_s"] == pytest.approx(0.1) and d["role"] == "end"
+    assert B.signed_disparity(model, "11|01")["delta_s"] == pytest.approx(-0.1)
+    assert B.signed_disparity(model, "01|01") is None
+
+
+def test_bad_input_errors():
+    model = VertexModel.bidisperse(3.8, 0.0, ka=10.0)
+    t = assign_types(random_tissue(30, seed=1), "all0")
+    with pytest.raises(ConfigError, match="does not exist"):
+        B.edge_barrier(t, model, 10_000)
+    with pytest.raises(ConfigError, match="does not exist"):
+        B.edge_barrier(t, model, -1)
+    with pytest.raises(ConfigError, match="no edge of class '01\\|01'"):
+        B.sample_class(model, "01|01", 5, tissue=t)
+    with pytest.raises(ConfigError, match="unknown edge class"):
+        B.sample_class(model, "02|00", 5, tissue=t)
