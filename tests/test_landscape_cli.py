@@ -1,0 +1,88 @@
+"""Sorted-vs-mixed energies and the minimize / barrier / tension commands."""
+
+import json
+
+import numpy as np
+import pytest
+
+from vertexmix.cli import main
+from vertexmix.landscape import plot_ratios, ratio_vs_delta, sorted_vs_mixed
+from vertexmix.model import VertexModel
+
+
+def test_sorted_vs_mixed_identical_types_give_ratio_one(tmp_path):
+    s = sorted_vs_mixed(VertexModel.bidisperse(3.8, 0.0, ka=10.0), 36, 2, seed=1).summary()
+    assert s["ratio_mean"] == 1.0 and s["ratio_std"] == 0.0 and s["realizations"] == 2
+    rows = ratio_vs_delta([0.0, 0.3], ka=10.0, n_cells=36, n_realizations=2, seed=1)
+    assert rows[1]["delta"] == 0.3 and np.isfinite(rows[1]["ratio_mean"])
+    assert rows[1]["e_sorted_mean"] != rows[1]["e_mixed_mean"]
+    plot_ratios(rows, tmp_path / "r.png", key="delta")
+    assert (tmp_path / "r.png").stat().st_size > 1000
+
+
+def _run(capsys, *argv):
+    rc = main(list(argv))
+    out, err = capsys.readouterr()
+    return rc, out, err
+
+
+def test_minimize_command(capsys, tmp_path):
+    rc, out, _ = _run(capsys, "minimize", "--cells", "36", "--s0", "3.7", "--tol", "1e-12",
+                      "--json", "--png", str(tmp_path / "m.png"))
+    assert rc == 0
+    d = json.loads(out)
+    for key in ("energy", "energy_per_cell", "mean_shape_index", "max_force", "converged",
+                "steps"):
+        assert key in d
+    assert d["converged"] is True and d["max_force"] < 1e-12
+    assert d["energy_per_cell"] == pytest.approx(d["energy"] / 36)
+    assert (tmp_path / "m.png").exists()
+
+
+def test_minimize_from_frame(capsys, tmp_path):
+    rc, _, _ = _run(capsys, "run", "--out", str(tmp_path / "r"), "--cells", "25",
+                    "--steps", "20", "--write-every", "10", "--s0", "3.7", "--no-progress",
+                    "--json")
+    assert rc == 0
+    rc, out, _ = _run(capsys, "minimize", "--frame", f"{tmp_path / 'r' / 'trajectory.h5'}:-1",
+                      "--json", "--tol", "1e-11")
+    assert rc == 0 and json.loads(out)["converged"] is True
+    rc, _, err = _run(capsys, "minimize", "--frame", "nothing.h5:0", "--json")
+    assert rc == 2 and "nothing.h5" in err
+
+
+def test_barrier_commands(capsys, tmp_path):
+    rc, out, _ = _run(capsys, "barrier", "four-cell", "--s0", "3.75", "--n-steps", "10",
+                      "--json", "--png", str(tmp_path / "f.png"))
+    d = json.loads(out)
+    assert rc == 0 and d["barrier"] > 1e-3 and len(d["profile"]["length"]) == 11
+    rc, out, _ = _run(capsys, "barrier", "four-cell", "--s0-pair", "3.9", "--s0-other", "3.7",
+                      "--a0-ratio", "1.5", "--n-steps", "8", "--json")
+    assert rc == 0 and np.isfinite(json.loads(out)["barrier"])
+    rc, out, _ = _run(capsys, "barrier", "tissue", "--cells", "30", "--ka", "10", "--s0",
+                      "3.75", "--edge", "3", "--n-steps", "6", "--json")
+    d = json.loads(out)
+    assert rc == 0 and "barrier" in d and len(d["profile"]["energy_minus_e0"]) == 7
+    rc, out, _ = _run(capsys, "barrier", "tissue", "--cells", "30", "--ka", "10", "--s0",
+                      "3.75", "--delta", "0.1", "--class", "01|01", "--samples", "2",
+                      "--n-steps", "5", "--json")
+    d = json.loads(out)
+    assert rc == 0 and d["n_edges"] == 2 and d["class"] == "01|01"
+
+
+def test_barrier_bad_input(capsys):
+    rc, _, err = _run(capsys, "barrier", "tissue", "--cells", "30", "--edge", "100000")
+    assert rc == 2 and "does not exist" in err
+    rc, _, err = _run(capsys, "barrier", "tissue", "--cells", "30", "--class", "0|1")
+    assert rc == 2 and "unknown edge class" in err
+    rc, _, err = _run(capsys, "barrier", "four-cell", "--s0-pair", "3.8")
+    assert rc == 2 and "--s0-other" in err
+
+
+def test_tension_command(capsys, tmp_path):
+    rc, out, _ = _run(capsys, "tension", "--cells", "36", "--delta", "0.4", "--ka", "10",
+                      "--both", "--json", "--png", str(tmp_path / "t.png"))
+    d = json.loads(out)
+    assert rc == 0 and set(d) == {"sorted", "mixed"}
+    assert d["mixed"]["n_heterotypic"] > d["sorted"]["n_heterotypic"]
+    assert (tmp_path / "t.png").stat().st_size > 1000
