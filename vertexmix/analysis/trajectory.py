@@ -182,7 +182,7 @@ def ensemble_curves(runs: list[TrajectoryAnalysis]) -> dict[str, np.ndarray]:
 
 
 def summarize(runs: list[TrajectoryAnalysis]) -> dict:
-    """The JSON summary of one run or an ensemble (keys in docs/cli_analyze.md)."""
+    """The JSON summary of one run or an ensemble (keys in docs/cli.md)."""
     if not runs:
         raise ValueError("no trajectories to summarise")
     curves = ensemble_curves(runs)

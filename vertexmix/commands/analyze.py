@@ -3,7 +3,7 @@
 Streams every trajectory frame by frame and writes to ``DIR`` (each file atomically):
 ``timeseries.csv`` (DP, per-type DP, cluster radii, largest-cluster fractions vs time,
 mean +- standard error over the runs), ``msd.csv``, ``gr.csv``, ``summary.json`` (keys in
-docs/cli_analyze.md) and the plots ``dp.png`` (DP vs log time), ``cluster_radius.png``,
+docs/cli.md) and the plots ``dp.png`` (DP vs log time), ``cluster_radius.png``,
 ``gr.png`` (with the exponential envelope), ``msd.png`` (log-log, diffusive fit) and
 ``snapshot.png`` (last frame of the first run). Several trajectories are an ensemble:
 they must be sampled at the same times (the common prefix of frames is used).

@@ -6,7 +6,7 @@
 * ``synthetic``: render a random tissue as a two-channel stack, with its ground truth.
 
 Every command writes CSV tables, PNG figures and ``summary.json`` to ``--out DIR``;
-``--json`` prints that summary object on stdout (keys in docs/cli_experiment.md).
+``--json`` prints that summary object on stdout (keys in docs/cli.md).
 """
 
 from __future__ import annotations
