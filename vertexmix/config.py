@@ -114,16 +114,20 @@ def validate(raw: dict, where: str = "") -> dict:
     return cfg
 
 
-def load(path: str | Path) -> dict:
-    """Read and validate a TOML configuration file."""
+def read_toml(path: str | Path, what: str = "configuration file") -> dict:
+    """The tables of a TOML file; a missing or unparsable file is a ``ConfigError``."""
     p = Path(path)
     if not p.is_file():
-        raise ConfigError(f"{p}: no such configuration file")
+        raise ConfigError(f"{p}: no such {what}")
     try:
-        raw = tomllib.loads(p.read_text())
+        return tomllib.loads(p.read_text())
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise ConfigError(f"{p}: not valid TOML: {exc}") from None
-    return validate(raw, where=f"{p}: ")
+
+
+def load(path: str | Path) -> dict:
+    """Read and validate a TOML configuration file."""
+    return validate(read_toml(path), where=f"{path}: ")
 
 
 def dumps(cfg: dict) -> str:

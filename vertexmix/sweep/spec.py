@@ -149,11 +149,5 @@ def parse(raw: dict, where: str = "") -> Sweep:
 
 
 def load(path: str | Path) -> Sweep:
-    p = Path(path)
-    if not p.is_file():
-        raise ConfigError(f"{p}: no such sweep file")
-    try:
-        raw = cfgmod.tomllib.loads(p.read_text())
-    except (cfgmod.tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise ConfigError(f"{p}: not valid TOML: {exc}") from None
-    return parse(raw, where=f"{p}: ")
+    """Read and validate a sweep file."""
+    return parse(cfgmod.read_toml(path, "sweep file"), where=f"{path}: ")
