@@ -36,11 +36,11 @@ CLASS_NAMES = tuple(f"{p}|{e}" for p in PAIR_CODES for e in PAIR_CODES)
 
 MINORITY_AT_END = {"00|01": 1, "11|01": 0}
 MINORITY_IN_PAIR = {"01|00": 1, "01|11": 0}
-BARRIER_FIRE = FIRE(tol=1e-12, max_steps=20_000)
+BARRIER_FIRE = FIRE(tol=1e-12, max_steps=10_000)
 """FIRE settings of the relaxed tissue and of the final ``l = 0`` minimization. The paper's
 1e-13 lies at the rounding floor of the forces at Ka = 100; 1e-12 changes energies by far
 less than 1e-12. The step cap is lower than the paper's 1e5 because a minimization that
-has not converged by 2e4 steps is, in these fluid tissues, almost always a T1 flip-flop
+has not converged by 1e4 steps is, in these fluid tissues, almost always a T1 flip-flop
 (an edge elsewhere that keeps collapsing and re-forming) that never converges: such
 profiles are counted in ``n_unconverged``."""
 PROFILE_TOL = 1e-6

@@ -20,7 +20,7 @@ def register(sub) -> None:
     kinds = p.add_subparsers(dest="kind", metavar="KIND", required=True)
     t = kinds.add_parser("tissue", help="shrink one edge, or sample an edge class")
     add_source_args(t)
-    add_fire_args(t, tol=1e-12, max_steps=20_000)
+    add_fire_args(t, tol=1e-12, max_steps=10_000)
     sel = t.add_mutually_exclusive_group(required=True)
     sel.add_argument("--edge", type=int, metavar="K", help="edge index (unique edges)")
     sel.add_argument("--class", dest="edge_class", metavar="PP|EE",

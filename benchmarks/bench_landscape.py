@@ -1,0 +1,56 @@
+"""Speed of the energy-landscape tools (figures for docs/performance.md).
+
+    NUMBA_CACHE_DIR=/tmp/nbcache python benchmarks/bench_landscape.py [--edges 250]
+
+1. FIRE on N = 400 random tissues to max |F| < 1e-12 (target: under 5 s on one core),
+   at Ka = 1 and Ka = 100 (s_av = 3.85, Delta = 0.1), three seeds each.
+2. The barrier sample of one class (``00|01``) at N = 80, s_av = 3.85, Delta = 0.1,
+   Ka = 100, 20 shrinking steps: ``--edges`` edges (paper: 250; target: under 2 minutes).
+3. One symmetric four-cell barrier (40 steps, Ka = 1000).
+Kernels are compiled (or loaded from the cache) before anything is timed.
+"""
+
+from __future__ import annotations
+
+import argparse
+from time import perf_counter
+
+from vertexmix.barriers import four_cell_barrier, sample_class
+from vertexmix.build import assign_types, random_tissue
+from vertexmix.minimize import minimize
+from vertexmix.model import VertexModel
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--edges", type=int, default=250)
+    args = ap.parse_args()
+    warm = assign_types(random_tissue(16, seed=0), "random", seed=0)
+    minimize(warm, VertexModel(), max_steps=10)
+    four_cell_barrier(3.85, n_steps=2)
+
+    print("| benchmark | result |\n|---|---|")
+    for ka in (1.0, 100.0):
+        model = VertexModel.bidisperse(3.85, 0.1, ka=ka)
+        for seed in (1, 2, 3):
+            t = assign_types(random_tissue(400, seed=seed), "random", seed=seed)
+            t0 = perf_counter()
+            r = minimize(t, model, tol=1e-12)
+            dt = perf_counter() - t0
+            print(f"| FIRE N=400 Ka={ka:g} seed {seed} to 1e-12 | {dt:.2f} s, {r.steps} steps, "
+                  f"{r.t1_count} T1s, converged={r.converged} |")
+    model = VertexModel.bidisperse(3.85, 0.1, ka=100.0)
+    t0 = perf_counter()
+    s = sample_class(model, "00|01", args.edges, n_cells=80, seed=1)
+    dt = perf_counter() - t0
+    print(f"| barrier sample 00|01, N=80, {args.edges} edges | {dt:.1f} s "
+          f"({s.n_tissues} tissues, E_b = {s.mean:.4f} +- {s.se:.4f}, "
+          f"{s.n_unconverged} unconverged) |")
+    t0 = perf_counter()
+    p = four_cell_barrier(3.75)
+    print(f"| four-cell barrier s0=3.75, 40 steps | {perf_counter() - t0:.3f} s "
+          f"(barrier {p.barrier:.5f}) |")
+
+
+if __name__ == "__main__":
+    main()
