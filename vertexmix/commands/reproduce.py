@@ -1,0 +1,61 @@
+"""``vertexmix reproduce NAME [--scale quick|paper|tiny] --out DIR``; ``reproduce list``."""
+
+from __future__ import annotations
+
+import json
+
+from .common import add_json_flag
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "reproduce", help="rerun one of the paper's results (a study); 'reproduce list'",
+        description="Run a study of the paper (figure, CSV of the plotted numbers and a "
+                    "verdict against the paper's statements) into DIR/NAME/. Simulations "
+                    "run as sweeps under DIR/sweeps/ (skipped when done). 'vertexmix "
+                    "reproduce list' lists the studies.")
+    p.add_argument("name", metavar="NAME | list")
+    p.add_argument("--scale", default="quick", choices=("quick", "paper", "tiny"),
+                   help="quick: shrunk to < 15 min on 2 cores (default); paper: the paper's "
+                        "tables S1-S4; tiny: seconds (tests)")
+    p.add_argument("--out", metavar="DIR", help="output folder (required to run a study)")
+    p.add_argument("--workers", type=int, metavar="N",
+                   help="local worker processes for the sweeps (default: the number of cores)")
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help="Dask scheduler address for the sweeps, e.g. tcp://10.0.0.5:8786")
+    add_json_flag(p)
+    p.set_defaults(func=main)
+
+
+def main(args) -> int:
+    from .. import studies
+
+    if args.name == "list":
+        rows = []
+        for name in studies.names():
+            s = studies.get(name)
+            rows.append({"name": name, "figures": s.figures, "claim": s.claim})
+        if args.json:
+            print(json.dumps(rows))
+        else:
+            for r in rows:
+                print(f"{r['name']:<16} {r['figures']:<24} {r['claim']}")
+        return 0
+    if not args.out:
+        raise ValueError("reproduce: --out DIR is required")
+    if args.workers is not None and args.workers < 1:
+        raise ValueError(f"--workers: must be >= 1, got {args.workers}")
+    try:
+        study = studies.get(args.name)
+    except KeyError as exc:
+        raise ValueError(f"reproduce: unknown {exc.args[0]}") from None
+    verdict = studies.run_study(study, args.scale, args.out, workers=args.workers,
+                                scheduler=args.scheduler)
+    if args.json:
+        print(json.dumps(verdict, default=float))
+    else:
+        from ..studies.base import verdict_text
+
+        print(verdict_text(verdict), end="")
+        print(f"files: {args.out}/{study.name}/ ({', '.join(verdict['files'])})")
+    return 0

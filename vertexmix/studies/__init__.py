@@ -1,0 +1,35 @@
+"""The paper's results as reproducible studies: ``STUDIES[name]`` -> :class:`Study`.
+
+``run_study(STUDIES["deff-map"], scale="quick", out="reproduce")`` (or
+``vertexmix reproduce deff-map --scale quick --out reproduce``) writes the study's
+figures, CSV tables and verdict under ``reproduce/deff-map/``; see
+:mod:`vertexmix.studies.base` and docs/reproduction.md.
+"""
+
+from __future__ import annotations
+
+import importlib
+
+from .base import SCALES, Check, Study, run_study
+
+MODULES = {
+    "deff-map": "deff_map", "deff-ka": "deff_ka", "shape-mixtures": "shape_mixtures",
+    "area-mixtures": "area_mixtures", "sorted-vs-mixed": "sorted_vs_mixed",
+    "t1-barriers": "t1_barriers", "temperature": "temperature", "components": "components",
+    "tension-maps": "tension_maps", "four-cell": "four_cell",
+}
+"""Study name -> module of ``vertexmix.studies`` holding its ``STUDY``."""
+
+
+def get(name: str) -> Study:
+    """The study called ``name`` (raises ``KeyError`` naming the known ones)."""
+    if name not in MODULES:
+        raise KeyError(f"study {name!r}; known: {', '.join(MODULES)}")
+    return importlib.import_module(f"{__name__}.{MODULES[name]}").STUDY
+
+
+def names() -> list[str]:
+    return list(MODULES)
+
+
+__all__ = ["MODULES", "SCALES", "Check", "Study", "get", "names", "run_study"]

@@ -1,0 +1,363 @@
+"""What every study shares: scales, the sweep runs, figures, tables and the verdict.
+
+A :class:`Study` is a paper result (a figure and its table of parameters) with three
+**scales** of parameters: ``paper`` (the paper's tables S1-S4 as they are), ``quick``
+(sizes, times and ensembles shrunk so that it finishes in under 15 minutes on 2 cores) and
+``tiny`` (seconds, for the tests). Its ``compute(ctx)`` runs the numbers, draws the
+figures through ``ctx`` and returns the checks of the paper's statements.
+
+Layout of ``OUT`` (the ``--out`` folder)::
+
+    OUT/<study>/                   one folder per study
+        <figure>.png, <table>.csv  what the study drew and the numbers it plotted
+        verdict.txt, verdict.json  the checks, what was shrunk, the files (written last)
+    OUT/sweeps/<sweep>-<scale>/    the simulation sweeps (vertexmix.sweep), shared by
+                                   studies that need the same runs (shape-mixtures and
+                                   components), skipped when already done
+
+Every file is written atomically. Time: the simulation unit is ``tau``; the paper quotes
+times in ``tau_s^0 = 1000 tau``, the time a monodisperse s0 = 3.85 cell takes to move its
+own length; axes and verdicts use ``t / tau_s^0``.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import time
+from collections.abc import Callable, Iterable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..atomic import savefig, write_text
+from ..errors import ConfigError
+
+SCALES = ("quick", "paper", "tiny")
+TAU_S0 = 1000.0
+"""tau_s^0 in simulation time units tau (Methods: "tau_s^0 = 1000 tau")."""
+TIME_LABEL = "t / tau_s^0   (tau_s^0 = 1000 tau)"
+STEPS_PER_CORE_SECOND = {64: 200_000, 100: 120_000, 400: 28_000, 1600: 6_500}
+"""Measured Brownian steps per second on one core of the 2-core development machine
+(``vertexmix benchmark``); about 42 ns per vertex step. Used for paper-scale costs."""
+
+
+def steps_per_second(n_cells: int) -> float:
+    """Interpolated speed (steps per core-second) at ``n_cells`` (~ 1 / N)."""
+    ns = np.array(sorted(STEPS_PER_CORE_SECOND))
+    rate = np.array([STEPS_PER_CORE_SECOND[n] * n for n in ns], dtype=float)
+    return float(np.interp(n_cells, ns, rate) / n_cells)
+
+
+def sim_core_hours(n_runs: int, n_cells: int, steps: int) -> float:
+    """Core-hours of ``n_runs`` Brownian runs of ``steps`` steps at ``n_cells`` cells."""
+    return n_runs * steps / steps_per_second(n_cells) / 3600.0
+
+
+@dataclass
+class Check:
+    """One statement of the paper and whether the numbers bear it out (``holds``: True,
+    False, or None when they cannot decide), with the numbers in ``detail``."""
+
+    claim: str
+    holds: bool | None
+    detail: str
+
+    def as_dict(self) -> dict:
+        return {"claim": self.claim, "holds": self.holds, "detail": self.detail}
+
+
+def check(claim: str, condition, detail: str) -> Check:
+    """A :class:`Check` whose outcome is ``bool(condition)``, or None for a NaN/None one."""
+    if condition is None or (isinstance(condition, float) and math.isnan(condition)):
+        return Check(claim, None, detail)
+    return Check(claim, bool(condition), detail)
+
+
+@dataclass(frozen=True)
+class Study:
+    """A paper result as a runnable study (module doc)."""
+
+    name: str
+    figures: str
+    claim: str
+    scales: Mapping[str, dict]
+    compute: Callable[[Context], list[Check]]
+    cost: Callable[[dict], float] | None = None
+    """Core-hours of a scale's parameters (the paper scale is quoted in the verdict)."""
+
+    def params(self, scale: str) -> dict:
+        if scale not in self.scales:
+            raise ConfigError(f"--scale: expected one of {SCALES}, got {scale!r}")
+        return dict(self.scales[scale])
+
+
+@dataclass
+class Context:
+    """What ``compute`` gets: the parameters of the scale and the output helpers."""
+
+    study: Study
+    scale: str
+    params: dict
+    root: Path
+    workers: int | None = None
+    scheduler: str | None = None
+    files: list[str] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)
+
+    @property
+    def out(self) -> Path:
+        return self.root / self.study.name
+
+    def figure(self, fig, name: str, dpi: int = 110) -> Path:
+        """Save a matplotlib figure as ``<study>/<name>.png`` and close it."""
+        import matplotlib.pyplot as plt
+
+        path = self.out / f"{name}.png"
+        savefig(fig, path, dpi=dpi)
+        plt.close(fig)
+        self.files.append(path.name)
+        return path
+
+    def table(self, name: str, rows: list[dict]) -> Path:
+        """Write ``rows`` (dicts; columns in first-seen order) as ``<study>/<name>.csv``."""
+        path = self.out / f"{name}.csv"
+        write_text(path, csv_text(rows))
+        self.files.append(path.name)
+        return path
+
+    def sweep(self, name: str, base: dict, points: list[dict], replicas: int,
+              analyses: Iterable[str] = ("demixing",), seed: int = 1) -> SweepData:
+        """Run (or finish) the sweep ``OUT/sweeps/<name>-<scale>`` and collect it."""
+        from .. import sweep as sw
+
+        spec = sw.parse({"base": base, "points": points,
+                         "sweep": {"replicas": int(replicas), "seed": int(seed),
+                                   "analyses": list(analyses)}})
+        folder = self.root / "sweeps" / f"{name}-{self.scale}"
+        manifest = sw.execute(spec, folder, workers=self.workers, scheduler=self.scheduler)
+        failed = [rid for rid, e in manifest["runs"].items() if e["status"] == "failed"]
+        if failed:
+            self.notes.append(f"sweep {folder.name}: {len(failed)} run(s) failed, e.g. "
+                              f"{failed[0]}: {manifest['runs'][failed[0]].get('error')}")
+        data = sw.collect(folder)
+        return SweepData(folder, points, data["runs"], data["curves"])
+
+
+@dataclass
+class SweepData:
+    """A collected sweep: its folder, the points asked for, every run's row (flattened
+    ``result.json``) and the ensemble curves per point label."""
+
+    folder: Path
+    points: list[dict]
+    rows: list[dict]
+    curves: dict
+
+    def runs_at(self, point: dict) -> list[dict]:
+        """The done runs of ``point``."""
+        return [r for r in self.rows if r["status"] == "done"
+                and all(_same(r.get(k), v) for k, v in point.items())]
+
+    def values(self, point: dict, key: str) -> np.ndarray:
+        """``key`` (e.g. ``"dp_final"``, ``"d_eff_by_type.1"``) of every done run of
+        ``point`` (NaN where missing)."""
+        return np.array([_float(r.get(key)) for r in self.runs_at(point)], dtype=float)
+
+    def mean_sem(self, point: dict, key: str) -> tuple[float, float, int]:
+        """Mean, standard error (NaN for one run) and count of the finite values."""
+        return mean_sem(self.values(point, key))
+
+    def curve(self, point: dict) -> dict[str, np.ndarray] | None:
+        """Ensemble-mean columns of ``point`` (``time``, ``dp.mean``, ``dp.sem``,
+        ``cluster_radius_type{b}.mean``...) or None when it has no analysed run."""
+        from ..sweep.spec import run_id
+
+        entry = self.curves.get(run_id(point, 0).rsplit("__r", 1)[0])
+        return None if entry is None else entry["columns"]
+
+    def trajectories(self, point: dict) -> list[Path]:
+        return [self.folder / "runs" / r["run_id"] / "trajectory.h5"
+                for r in self.runs_at(point)]
+
+
+def _same(a, b) -> bool:
+    try:
+        return math.isclose(float(a), float(b), rel_tol=1e-12, abs_tol=1e-12)
+    except (TypeError, ValueError):
+        return a == b
+
+
+def _float(v) -> float:
+    try:
+        return float(v) if v not in (None, "") else float("nan")
+    except (TypeError, ValueError):
+        return float("nan")
+
+
+def mean_sem(values) -> tuple[float, float, int]:
+    """Mean, standard error (ddof 1; NaN below two values) and count of finite values."""
+    v = np.asarray(values, dtype=float)
+    v = v[np.isfinite(v)]
+    if v.size == 0:
+        return float("nan"), float("nan"), 0
+    se = float(v.std(ddof=1) / np.sqrt(v.size)) if v.size > 1 else float("nan")
+    return float(v.mean()), se, int(v.size)
+
+
+def csv_text(rows: list[dict]) -> str:
+    columns = list(dict.fromkeys(k for r in rows for k in r))
+    buf = io.StringIO()
+    writer = csv.DictWriter(buf, fieldnames=columns, restval="")
+    writer.writeheader()
+    for r in rows:
+        writer.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
+    return buf.getvalue()
+
+
+def fmt(x: float, se: float | None = None, digits: int = 3) -> str:
+    """``x`` (and ``+- se``) with ``digits`` significant figures; ``nan`` stays ``nan``."""
+    if x is None or not np.isfinite(x):
+        return "nan"
+    s = f"{x:.{digits}g}"
+    return s if se is None or not np.isfinite(se) else f"{s} +- {se:.2g}"
+
+
+def trend(x, y) -> float:
+    """Least-squares slope of ``y`` on ``x`` over the finite pairs (NaN below two)."""
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    ok = np.isfinite(x) & np.isfinite(y)
+    if ok.sum() < 2 or np.ptp(x[ok]) == 0:
+        return float("nan")
+    return float(np.polyfit(x[ok], y[ok], 1)[0])
+
+
+def shrunk(params: dict, paper: dict) -> list[str]:
+    """What a scale changed relative to the paper's: ``"key: paper -> this"`` lines."""
+    return [f"{k}: {paper[k]} -> {params[k]}" for k in paper
+            if k in params and params[k] != paper[k] and not k.startswith("_")]
+
+
+def run_study(study: Study, scale: str = "quick", out: str | Path = "reproduce", *,
+              workers: int | None = None, scheduler: str | None = None) -> dict:
+    """Run ``study`` at ``scale`` into ``out`` (module doc); returns the verdict dict."""
+    params = study.params(scale)
+    ctx = Context(study, scale, params, Path(out), workers, scheduler)
+    ctx.out.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    checks = study.compute(ctx)
+    seconds = time.perf_counter() - t0
+    paper = dict(study.scales["paper"])
+    changes = shrunk(params, paper)
+    verdict = {
+        "study": study.name, "figures": study.figures, "claim": study.claim, "scale": scale,
+        "parameters": params, "shrunk": changes, "seconds": round(seconds, 1),
+        "paper_core_hours": None if study.cost is None else round(study.cost(paper), 2),
+        "checks": [c.as_dict() for c in checks],
+        "agree": sum(c.holds is True for c in checks),
+        "disagree": sum(c.holds is False for c in checks),
+        "undecided": sum(c.holds is None for c in checks),
+        "notes": list(ctx.notes), "files": list(ctx.files) + ["verdict.txt", "verdict.json"],
+        "time_unit": "tau_s^0 = 1000 tau (monodisperse s0 = 3.85)",
+    }
+    write_text(ctx.out / "verdict.txt", verdict_text(verdict))
+    write_text(ctx.out / "verdict.json", json.dumps(verdict, indent=1, default=float) + "\n")
+    return verdict
+
+
+def verdict_text(v: dict) -> str:
+    mark = {True: "AGREES   ", False: "DISAGREES", None: "UNDECIDED"}
+    lines = [f"{v['study']} ({v['figures']}) at scale {v['scale']}: {v['seconds']} s",
+             f"paper: {v['claim']}", ""]
+    for c in v["checks"]:
+        lines.append(f"[{mark[c['holds']]}] {c['claim']}")
+        lines.append(f"            {c['detail']}")
+    lines.append("")
+    if v["shrunk"]:
+        lines.append("shrunk from the paper's parameters:")
+        lines += [f"  {s}" for s in v["shrunk"]]
+    else:
+        lines.append("the paper's parameters, unchanged")
+    if v["paper_core_hours"] is not None:
+        lines.append(f"paper scale costs about {v['paper_core_hours']} core-hours "
+                     "(measured speed of this machine)")
+    lines += [f"note: {n}" for n in v["notes"]]
+    lines.append(f"times in {v['time_unit']}")
+    return "\n".join(lines) + "\n"
+
+
+def time_base(n_cells: int, dt: float, temperature: float, time_tau: float, frames: int,
+              **model) -> dict:
+    """The ``[base]`` table of a Brownian sweep running ``time_tau`` (tau) in ``frames``
+    trajectory frames."""
+    steps = int(round(time_tau / dt))
+    every = max(1, steps // int(frames))
+    return {"tissue": {"cells": int(n_cells)},
+            "model": {k: float(v) for k, v in model.items()},
+            "dynamics": {"dt": float(dt), "temperature": float(temperature)},
+            "run": {"steps": steps, "write_every": every,
+                    "checkpoint_every": max(every, steps // 4)}}
+
+
+def plt_figure(ncols: int = 1, nrows: int = 1, width: float = 4.2, height: float = 3.4):
+    """A figure with an ``nrows x ncols`` grid of axes (always a 2-D array)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(nrows, ncols, figsize=(width * ncols, height * nrows),
+                             squeeze=False)
+    return fig, axes
+
+
+def colors(n: int, cmap: str = "RdYlGn_r") -> list:
+    """``n`` colours from green to red (the paper's order of increasing disparity)."""
+    import matplotlib
+
+    cm = matplotlib.colormaps[cmap]
+    return [cm(0.1 + 0.8 * i / max(1, n - 1)) for i in range(n)]
+
+
+def crossing(x, y, level: float) -> float:
+    """The first ``x`` at which ``y`` rises through ``level`` (linear interpolation over
+    the finite points, sorted by ``x``); NaN when it does not inside the range (never
+    reaches it, or starts above it)."""
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    ok = np.isfinite(x) & np.isfinite(y)
+    x, y = x[ok], y[ok]
+    order = np.argsort(x)
+    x, y = x[order], y[order]
+    if x.size == 0:
+        return float("nan")
+    if y[0] >= level:
+        return float("nan")  # above the level already: the crossing lies below the range
+    for i in range(1, x.size):
+        if y[i - 1] < level <= y[i]:
+            return float(x[i - 1] + (level - y[i - 1]) / (y[i] - y[i - 1]) * (x[i] - x[i - 1]))
+    return float("nan")
+
+
+def pair_correlation_of(paths: Iterable[Path], fraction: float = 0.25,
+                        bin_width: float = 0.1):
+    """``g_ab(r)`` averaged over the last ``fraction`` of the frames of every trajectory in
+    ``paths`` (periodic estimator of :func:`vertexmix.analysis.structure.pair_correlation`,
+    bins of ``bin_width`` up to half the box); None without trajectories."""
+    from ..analysis import structure
+    from ..geometry import cell_centroids
+    from ..io import Trajectory
+
+    grs = []
+    for path in paths:
+        with Trajectory(path) as traj:
+            r_max = 0.5 * float(traj.box.min())
+            n_bins = max(1, int(round(r_max / bin_width)))
+            start = len(traj) - max(1, int(round(fraction * len(traj))))
+            for tissue in traj.iter_tissues(start):
+                grs.append(structure.pair_correlation(cell_centroids(tissue),
+                                                      tissue.cell_types, r_max, n_bins,
+                                                      box=traj.box))
+    return structure.average(grs) if grs else None
