@@ -41,7 +41,7 @@ from .base import (
 PAPER = {"n_cells": 400, "replicas": 50, "time_tau": 201_000.0, "dt": 0.001, "ka": 100.0,
          "temperature": 0.01, "frames": 2000, "s_av": 3.85,
          "delta": [0.01, 0.1, 0.2, 0.3, 0.4], "hlt_s0": 3.97, "hlt_gamma": 0.1}
-QUICK = {**PAPER, "n_cells": 100, "replicas": 2, "time_tau": 8000.0, "frames": 200}
+QUICK = {**PAPER, "n_cells": 100, "replicas": 2, "time_tau": 5000.0, "frames": 200}
 TINY = {**PAPER, "n_cells": 36, "replicas": 1, "time_tau": 100.0, "frames": 20,
         "delta": [0.1, 0.4]}
 
