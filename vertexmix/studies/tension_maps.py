@@ -1,0 +1,71 @@
+"""Fig. S4, S5: line-tension maps and histograms of sorted and mixed FIRE minima (N = 900).
+
+Each mixture (shape: ``s_av = 3.85, Delta = 0.4``, Ka = 100; area: ``s0 = 3.85,
+alpha = 2.5``, Ka = 1) is minimized with FIRE from one random tiling with sorted halves and
+with random types; the tension of an edge between cells ``a, b`` is
+``T_e = 2 Kp [(P_a - P0_a) + (P_b - P0_b)]`` (+ gamma on heterotypic edges; energy per
+length, :mod:`vertexmix.tension`). The paper: no emergent line tension: the mean
+heterotypic tension is at most the mean homotypic one in every case.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .base import Check, Context, Study, check, fmt
+
+PAPER = {"n_cells": 900, "realizations": 1, "s_av": 3.85, "delta": 0.4, "ka_delta": 100.0,
+         "alpha": 2.5, "ka_alpha": 1.0}
+QUICK = {**PAPER, "n_cells": 400}
+TINY = {**PAPER, "n_cells": 36}
+
+
+def cost(p: dict) -> float:
+    return 4 * p["realizations"] * 20.0 * (p["n_cells"] / 900) ** 1.5 / 3600.0
+
+
+def compute(ctx: Context) -> list[Check]:
+    from .. import tension
+    from ..build import assign_types, random_tissue
+    from ..landscape import LANDSCAPE_FIRE
+    from ..minimize import minimize
+    from ..model import VertexModel
+
+    p = ctx.params
+    cases = {"shape": VertexModel.bidisperse(p["s_av"], p["delta"], ka=p["ka_delta"]),
+             "area": VertexModel.bidisperse(p["s_av"], 0.0, p["alpha"], ka=p["ka_alpha"])}
+    rows, checks = [], []
+    for label, model in cases.items():
+        shown = {}
+        for k in range(int(p["realizations"])):
+            t0 = random_tissue(int(p["n_cells"]), seed=1000 + k)
+            for scheme in ("sorted", "mixed"):
+                t = assign_types(t0, "sorted" if scheme == "sorted" else "random", seed=k)
+                r = minimize(t, model, LANDSCAPE_FIRE)
+                s = tension.edge_tensions(r.tissue, model).summary()
+                rows.append({"mixture": label, "state": scheme, "realization": k,
+                             "energy": r.energy, "converged": r.converged, **s})
+                shown.setdefault(scheme, r.tissue)
+        path = ctx.out / f"tension_{label}.png"
+        tension.save_tension_figure(shown, model, path)
+        ctx.files.append(path.name)
+    ctx.table("tension_summary", rows)
+    for label in cases:
+        for scheme in ("sorted", "mixed"):
+            sel = [r for r in rows if r["mixture"] == label and r["state"] == scheme]
+            het = float(np.mean([r["mean_heterotypic"] for r in sel]))
+            h0, h1 = (float(np.mean([r[f"mean_homotypic_type{b}"] for r in sel])) for b in (0, 1))
+            hom = float(np.mean([r["mean_homotypic"] for r in sel]))
+            checks.append(check(f"{label}, {scheme}: mean heterotypic tension <= mean "
+                                "homotypic tension (no emergent line tension)",
+                                het <= hom if np.isfinite(het) and np.isfinite(hom) else None,
+                                f"heterotypic {fmt(het)} vs homotypic {fmt(hom)} "
+                                f"(type 0: {fmt(h0)}, type 1: {fmt(h1)}"
+                                f"; {sel[0]['n_heterotypic']} heterotypic edges)"))
+    return checks
+
+
+STUDY = Study("tension-maps", "Fig. S4, S5",
+              "no emergent line tension: mean heterotypic tension <= mean homotypic tension "
+              "in sorted and mixed minima", {"paper": PAPER, "quick": QUICK, "tiny": TINY},
+              compute, cost)
