@@ -1,0 +1,170 @@
+"""Every `vertexmix reproduce` study at the tiny scale: its files, its verdict, and the
+direction of its main claim where a tiny run can show it (issue 5)."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+
+import pytest
+
+from vertexmix import studies
+from vertexmix.cli import main
+from vertexmix.studies import base
+
+
+@pytest.fixture(scope="module")
+def root(tmp_path_factory):
+    return tmp_path_factory.mktemp("reproduce")
+
+
+_DONE: dict[str, dict] = {}
+
+
+def run(name: str, root) -> dict:
+    if name not in _DONE:
+        _DONE[name] = studies.run_study(studies.get(name), "tiny", root, workers=1)
+    return _DONE[name]
+
+
+def rows(root, name: str, table: str) -> list[dict]:
+    with open(root / name / f"{table}.csv") as fh:
+        return list(csv.DictReader(fh))
+
+
+def holds(verdict: dict, start: str) -> bool | None:
+    (c,) = [c for c in verdict["checks"] if c["claim"].startswith(start)]
+    return c["holds"]
+
+
+@pytest.mark.parametrize("name", studies.names())
+def test_study_writes_figures_tables_and_verdict(name, root):
+    v = run(name, root)
+    folder = root / name
+    assert v["study"] == name and v["scale"] == "tiny"
+    for f in v["files"]:
+        assert (folder / f).stat().st_size > 0, f
+    assert any(f.endswith(".png") for f in v["files"])
+    assert any(f.endswith(".csv") for f in v["files"])
+    on_disk = json.loads((folder / "verdict.json").read_text())
+    assert on_disk["checks"] == v["checks"] and v["checks"]
+    assert all(c["holds"] in (True, False, None) and c["detail"] for c in v["checks"])
+    assert v["agree"] + v["disagree"] + v["undecided"] == len(v["checks"])
+    text = (folder / "verdict.txt").read_text()
+    assert "shrunk from the paper's parameters" in text and "tau_s^0 = 1000 tau" in text
+    assert v["shrunk"], "tiny must say what it shrank"
+    assert v["paper_core_hours"] is not None and v["paper_core_hours"] > 0
+
+
+def test_deff_map_fluidity_grows_with_shape_index(root):
+    run("deff-map", root)
+    d = {float(r["s_av"]): float(r["d_eff"]) for r in rows(root, "deff-map", "deff_map")}
+    assert d[3.95] > 2 * d[3.70]
+
+
+def test_deff_ka_fluid_tissue_diffuses_more_at_every_ka(root):
+    run("deff-ka", root)
+    table = rows(root, "deff-ka", "deff_vs_s0")
+    for ka in {r["ka"] for r in table}:
+        d = {float(r["s0"]): float(r["d_eff"]) for r in table if r["ka"] == ka}
+        assert d[3.95] > d[3.70], ka
+
+
+def test_shape_mixtures_hlt_demixes_more_than_the_mixtures(root):
+    v = run("shape-mixtures", root)
+    table = rows(root, "shape-mixtures", "summary")
+    hlt = next(r for r in table if r["point"] == "HLT")
+    mixtures = [float(r["dp_final"]) for r in table if r["point"] != "HLT"]
+    assert float(hlt["dp_final"]) > max(mixtures)
+    assert v["parameters"]["n_cells"] == 36
+
+
+def test_components_reuses_the_shape_sweep(root):
+    run("shape-mixtures", root)
+    v = run("components", root)
+    assert sorted(p.name for p in (root / "sweeps").iterdir() if p.name.startswith("shape")) \
+        == ["shape-mixtures-tiny"]
+    assert v["seconds"] < 30  # nothing simulated again
+    table = rows(root, "components", "components")
+    assert all(float(r["d_eff"]) > 0 for r in table)
+
+
+def test_four_cell_barrier_vanishes_above_pentagon_shape_index(root):
+    v = run("four-cell", root)
+    assert holds(v, "one cell type: the barrier vanishes") is True
+    assert holds(v, "a vanishing barrier needs a fluid-like T1 pair") is True
+    assert holds(v, "area bidispersity moves the vanishing point") is True
+    diag = {float(r["s0_pair"]): float(r["barrier"]) for r in rows(root, "four-cell", "shape_map")
+            if r["s0_pair"] == r["s0_ends"]}
+    assert diag[3.75] > 1e-3 and abs(diag[3.90]) < 1e-6
+
+
+def test_tension_maps_no_emergent_line_tension(root):
+    v = run("tension-maps", root)
+    assert [c["holds"] for c in v["checks"]] == [True] * 4
+
+
+def test_t1_barriers_stiffer_cluster_is_harder_to_invade(root):
+    v = run("t1-barriers", root)
+    assert holds(v, "stiffer clusters are harder to invade") is True
+
+
+def test_sorted_vs_mixed_sorted_costs_more_at_large_alpha(root):
+    run("sorted-vs-mixed", root)
+    table = rows(root, "sorted-vs-mixed", "ratio_vs_alpha")
+    ratio = {float(r["alpha"]): float(r["ratio_mean"]) for r in table}
+    assert ratio[1.0] == pytest.approx(1.0) and ratio[2.5] > 1.0
+
+
+def test_temperature_and_area_studies_report_every_point(root):
+    run("temperature", root)
+    run("area-mixtures", root)
+    temps = [float(r["temperature"]) for r in rows(root, "temperature", "dp_final_vs_temperature")]
+    assert temps == [0.005, 0.04]
+    area = rows(root, "area-mixtures", "summary")
+    assert [r["point"] for r in area] == ["alpha = 1", "alpha = 2.5", "HLT"]
+
+
+def test_rerun_skips_finished_runs(root):
+    run("area-mixtures", root)
+    v = studies.run_study(studies.get("area-mixtures"), "tiny", root, workers=1)
+    assert v["checks"] == _DONE["area-mixtures"]["checks"]
+
+
+# ---------------------------------------------------------------- helpers and command line
+def test_crossing_and_checks():
+    assert base.crossing([1, 2, 3], [0.0, 1.0, 2.0], 1.5) == pytest.approx(2.5)
+    assert math.isnan(base.crossing([1, 2], [2.0, 3.0], 1.0))  # starts above
+    assert math.isnan(base.crossing([1, 2], [0.0, 0.5], 1.0))  # never reaches
+    assert base.check("x", float("nan"), "d").holds is None
+    assert base.check("x", 1 > 0, "d").holds is True
+    assert base.shrunk({"n": 10, "t": 5}, {"n": 400, "t": 5}) == ["n: 400 -> 10"]
+
+
+def test_paper_scale_is_the_papers_tables():
+    p = studies.get("shape-mixtures").scales["paper"]
+    assert (p["n_cells"], p["replicas"], p["dt"], p["ka"], p["time_tau"]) == \
+        (400, 50, 0.001, 100.0, 201_000.0)
+    a = studies.get("area-mixtures").scales["paper"]
+    assert (a["dt"], a["ka"], a["alpha"]) == (0.01, 1.0, [1.0, 1.5, 2.0, 2.5])
+    assert studies.get("temperature").scales["paper"]["replicas"] == 280
+    assert studies.get("sorted-vs-mixed").scales["paper"]["n_cells"] == [100, 400, 900]
+    assert studies.get("t1-barriers").scales["paper"]["n_cells"] == 80
+
+
+def test_cli_list_and_errors(capsys, tmp_path):
+    assert main(["reproduce", "list", "--json"]) == 0
+    listed = json.loads(capsys.readouterr().out)
+    assert [r["name"] for r in listed] == studies.names() and len(listed) == 10
+    assert main(["reproduce", "no-such-study", "--out", str(tmp_path)]) == 2
+    assert "unknown study 'no-such-study'" in capsys.readouterr().err
+    assert main(["reproduce", "four-cell"]) == 2
+    assert "--out DIR is required" in capsys.readouterr().err
+
+
+def test_cli_runs_a_study(capsys, tmp_path):
+    assert main(["reproduce", "tension-maps", "--scale", "tiny", "--out", str(tmp_path),
+                 "--json"]) == 0
+    v = json.loads(capsys.readouterr().out)
+    assert v["study"] == "tension-maps" and (tmp_path / "tension-maps" / "verdict.txt").exists()
