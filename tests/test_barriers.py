@@ -81,3 +81,12 @@ def test_bad_input_errors():
         B.sample_class(model, "01|01", 5, tissue=t)
     with pytest.raises(ConfigError, match="unknown edge class"):
         B.sample_class(model, "02|00", 5, tissue=t)
+
+
+def test_class_sample_does_not_depend_on_the_number_of_workers():
+    model = VertexModel.bidisperse(3.85, 0.2, ka=100.0)
+    one = B.sample_class(model, "00|01", 6, n_cells=40, seed=5, n_steps=4)
+    two = B.sample_class(model, "00|01", 6, n_cells=40, seed=5, n_steps=4, workers=2)
+    assert one.barriers.size == 6
+    assert np.array_equal(one.barriers, two.barriers)
+    assert one.n_tissues <= two.n_tissues

@@ -213,42 +213,72 @@ class ClassSample:
         return d
 
 
+def _tissue_barriers(args) -> tuple[list, int]:
+    """Relax tissue ``t`` (or a random one from ``seeds``) and shrink, in a seeded random
+    order, every edge of class ``k`` it has, up to ``cap``: ``(profiles, 1)``."""
+    model, name, k, t, seeds, n_cells, cap, n_steps, fire = args
+    from .build import assign_types, random_tissue
+
+    if t is None:
+        s1, s2, s3 = seeds
+        t = assign_types(random_tissue(n_cells, seed=s1), "random", seed=s2)
+    else:
+        s3 = seeds[2]
+    r = minimize(t, model, fire)
+    table = edge_table(r.tissue)
+    idx = np.flatnonzero(table.classes == k)
+    np.random.default_rng(s3).shuffle(idx)
+    return [shrink_edge(r.tissue, model, tuple(table.vertices[e]), n_steps=n_steps, fire=fire,
+                        e0=r.energy, class_name=name) for e in idx[:cap]], 1
+
+
 def sample_class(model: VertexModel, name: str, n_edges: int = 250, *, n_cells: int = 80,
                  seed: int = 0, tissue: Tissue | None = None, max_tissues: int = 1000,
-                 n_steps: int = DEFAULT_STEPS, fire: FIRE = BARRIER_FIRE) -> ClassSample:
+                 n_steps: int = DEFAULT_STEPS, fire: FIRE = BARRIER_FIRE,
+                 workers: int = 1) -> ClassSample:
     """Barriers of ``n_edges`` random edges of class ``name``.
 
     With ``tissue`` given, edges come from that one tissue (relaxed first; at most as many
     as it has). Otherwise from fresh random tissues of ``n_cells`` cells with random 50:50
     types (as in the paper: N = 80, 250 edges), each relaxed with FIRE, until ``n_edges``
-    are done. A class absent from every tissue tried raises :class:`ConfigError`.
+    are done. Tissue ``m`` is built from the seeds ``SeedSequence(seed).spawn(...)[m]``, and
+    its class edges are taken in a seeded random order, so the result does not depend on
+    ``workers`` (spawned processes that each take whole tissues; in the last batch some
+    edges may be computed and dropped). A class absent from every tissue tried raises
+    :class:`ConfigError`.
     """
-    from .build import assign_types, random_tissue
-
     k = class_index(name)
-    rng = np.random.default_rng(seed)
-    barriers, profiles, n_t, n_bad = [], [], 0, 0
-    while len(barriers) < n_edges and n_t < (1 if tissue is not None else max_tissues):
-        if tissue is not None:
-            t = tissue
-        else:
-            s1, s2 = rng.integers(0, 2**31, size=2)
-            t = assign_types(random_tissue(n_cells, seed=int(s1)), "random", seed=int(s2))
-        r = minimize(t, model, fire)
-        n_t += 1
-        table = edge_table(r.tissue)
-        idx = np.flatnonzero(table.classes == k)
-        rng.shuffle(idx)
-        for e in idx[: n_edges - len(barriers)]:
-            p = shrink_edge(r.tissue, model, tuple(table.vertices[e]), n_steps=n_steps,
-                            fire=fire, e0=r.energy, class_name=name)
-            barriers.append(p.barrier)
-            profiles.append(p)
-            n_bad += not p.converged
-    if not barriers:
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise ConfigError(f"workers: expected a whole number >= 1, got {workers!r}")
+    profiles: list = []
+    n_t = 0
+    limit = 1 if tissue is not None else max_tissues
+    children = np.random.SeedSequence(seed).spawn(limit)
+    pool = None
+    if workers > 1:
+        import multiprocessing as mp
+        from concurrent.futures import ProcessPoolExecutor
+
+        pool = ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn"))
+    try:
+        while len(profiles) < n_edges and n_t < limit:
+            batch = range(n_t, min(limit, n_t + (workers if pool else 1)))
+            tasks = [(model, name, k, tissue, tuple(int(x) for x in children[m].generate_state(3)
+                                                    & 0x7FFFFFFF),
+                      n_cells, n_edges - len(profiles), n_steps, fire) for m in batch]
+            results = pool.map(_tissue_barriers, tasks) if pool else map(_tissue_barriers, tasks)
+            for done, _ in results:
+                profiles.extend(done[: n_edges - len(profiles)])
+            n_t += len(batch)
+    finally:
+        if pool:
+            pool.shutdown()
+    if not profiles:
         where = "the tissue" if tissue is not None else f"{n_t} random tissues"
         raise ConfigError(f"class: no edge of class {name!r} in {where}")
-    return ClassSample(name, np.asarray(barriers), profiles, n_t, n_bad)
+    barriers = np.array([p.barrier for p in profiles])
+    n_bad = sum(not p.converged for p in profiles)
+    return ClassSample(name, barriers, profiles, n_t, n_bad)
 
 
 def differential_barrier(s_av: float, delta: float, *, role: str = "end", n_edges: int = 250,

@@ -29,6 +29,8 @@ def register(sub) -> None:
     t.add_argument("--n-steps", type=int, default=20, help="shrinking steps (default 20)")
     t.add_argument("--png", metavar="PATH", help="plot of the profile(s) E(l) - E_0")
     t.add_argument("--profiles", action="store_true", help="include every profile in --json")
+    t.add_argument("--workers", type=int, default=1,
+                   help="processes for a class sample (default 1; results do not depend on it)")
     add_json_flag(t)
     t.set_defaults(func=main_tissue)
 
@@ -90,7 +92,7 @@ def main_tissue(args) -> int:
     seed = int(args.cfg_run_seed or 1)
     s = B.sample_class(model, args.edge_class, args.samples, n_cells=tissue.n_cells,
                        seed=seed, tissue=tissue if args.frame else None,
-                       n_steps=args.n_steps, fire=fire)
+                       n_steps=args.n_steps, fire=fire, workers=args.workers)
     frac = 1.0 - np.arange(args.n_steps + 1) / args.n_steps
     mean_profile = np.mean([p.energies - p.e0 for p in s.profiles], axis=0)
     out = {"barrier": s.mean, **s.as_dict(profiles=args.profiles),
