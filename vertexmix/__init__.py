@@ -7,6 +7,11 @@ Build a tissue, pick a model and an integrator, run, analyse::
     model = vm.VertexModel.bidisperse(s_av=3.85, delta=0.4, ka=100)
     sim = vm.Simulation(tissue, model, vm.Brownian(dt=0.001, temperature=0.01), seed=1)
     sim.run(10_000)
+    relaxed = vm.minimize(sim.tissue, model)    # FIRE to the nearest energy minimum
+
+Analysis lives in ``vertexmix.analysis``, zero-temperature tools in ``vertexmix.barriers``,
+``vertexmix.landscape`` and ``vertexmix.tension``, microscopy in ``vertexmix.experiment``,
+sweeps in ``vertexmix.sweep`` and the paper's figures in ``vertexmix.studies``.
 """
 
 __version__ = "0.1.0"
@@ -22,12 +27,14 @@ from .errors import (  # noqa: E402
     VertexmixError,
 )
 from .geometry import cell_areas_perimeters, cell_centroids, shape_indices  # noqa: E402
+from .minimize import FIRE, minimize  # noqa: E402
 from .model import VertexModel  # noqa: E402
 from .simulation import Simulation  # noqa: E402
 from .tissue import Tissue  # noqa: E402
 
 __all__ = [
-    "Brownian", "ConfigError", "Simulation", "SimulationError", "Tissue", "TopologyError",
+    "FIRE", "minimize", "Brownian", "ConfigError", "Simulation", "SimulationError", "Tissue",
+    "TopologyError",
     "TrajectoryError", "VertexModel", "VertexmixError", "assign_types", "cell_areas_perimeters",
     "cell_centroids", "energy", "energy_and_forces", "hexagonal_tissue", "random_tissue",
     "shape_indices",
