@@ -76,7 +76,7 @@ def _plot(ctx, grid, savs, deltas, rows, bounds) -> None:
     bd = [(d, b) for d, b in bounds.items() if np.isfinite(b)]
     if bd:
         ax.plot(*zip(*bd, strict=True), "k-", lw=2, label="D_eff = 0.01")
-    ax.axhline(S_STAR, color="w", ls=":", lw=1, label="s0* = 3.81")
+    ax.axhline(S_STAR, color="w", ls=":", lw=1, label="s0* = 3.81", zorder=1)
     for k, m in marker.items():
         ax.plot([], [], m, color="0.6", mec="k", label=k)
     ax.plot([], [], "o", mfc="k", mec="k", label="D_eff < 0.01 (filled)")

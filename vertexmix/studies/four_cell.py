@@ -82,7 +82,7 @@ def _plot(ctx, s0, ratio, shape, area, cut_shape, cut_area) -> None:
         ax.set_ylabel(yl)
         ax.set_title(title, fontsize=9)
         if vals is area:
-            ax.set_xscale("log")
+            _ratio_axis(ax, ratio)
         ax.axhline(S_STAR, color="k", ls="--", lw=0.8)
     axes[0, 0].plot(s0, s0, "k:", lw=0.8, label="monodisperse")
     axes[0, 0].axvline(S_STAR, color="k", ls="--", lw=0.8, label="s0* = 3.813")
@@ -93,13 +93,19 @@ def _plot(ctx, s0, ratio, shape, area, cut_shape, cut_area) -> None:
     axes[0, 1].set_xlabel("s0_ends - s0_pair (> 0: stiff pair)")
     for s, v in cut_area.items():
         axes[1, 1].plot(ratio, v, "o-", ms=3, label=f"s0 = {s:g}")
-    axes[1, 1].set_xscale("log")
+    _ratio_axis(axes[1, 1], ratio)
     axes[1, 1].set_xlabel("A0_pair / A0_ends")
     for ax in axes[:, 1]:
         ax.set_ylabel("E_b")
         ax.legend(fontsize=7)
     fig.tight_layout()
     ctx.figure(fig, "four_cell")
+
+
+def _ratio_axis(ax, ratio) -> None:
+    ax.set_xscale("log")
+    ax.set_xticks(list(ratio), [f"{r:g}" for r in ratio], fontsize=7)
+    ax.minorticks_off()
 
 
 def _checks(s0, ratio, shape, area, cut_shape, cut_area, dmax: float) -> list[Check]:
