@@ -325,3 +325,44 @@ def colors(n: int, cmap: str | None = None) -> list:
           if cmap is None else matplotlib.colormaps[cmap])
     return [cm(i / max(1, n - 1)) if cmap is None else cm(0.1 + 0.8 * i / max(1, n - 1))
             for i in range(n)]
+
+
+def crossing(x, y, level: float) -> float:
+    """The first ``x`` at which ``y`` rises through ``level`` (linear interpolation over
+    the finite points, sorted by ``x``); NaN when it does not inside the range (never
+    reaches it, or starts above it)."""
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    ok = np.isfinite(x) & np.isfinite(y)
+    x, y = x[ok], y[ok]
+    order = np.argsort(x)
+    x, y = x[order], y[order]
+    if x.size == 0:
+        return float("nan")
+    if y[0] >= level:
+        return float("nan")  # above the level already: the crossing lies below the range
+    for i in range(1, x.size):
+        if y[i - 1] < level <= y[i]:
+            return float(x[i - 1] + (level - y[i - 1]) / (y[i] - y[i - 1]) * (x[i] - x[i - 1]))
+    return float("nan")
+
+
+def pair_correlation_of(paths: Iterable[Path], fraction: float = 0.25,
+                        bin_width: float = 0.1):
+    """``g_ab(r)`` averaged over the last ``fraction`` of the frames of every trajectory in
+    ``paths`` (periodic estimator of :func:`vertexmix.analysis.structure.pair_correlation`,
+    bins of ``bin_width`` up to half the box); None without trajectories."""
+    from ..analysis import structure
+    from ..geometry import cell_centroids
+    from ..io import Trajectory
+
+    grs = []
+    for path in paths:
+        with Trajectory(path) as traj:
+            r_max = 0.5 * float(traj.box.min())
+            n_bins = max(1, int(round(r_max / bin_width)))
+            start = len(traj) - max(1, int(round(fraction * len(traj))))
+            for tissue in traj.iter_tissues(start):
+                grs.append(structure.pair_correlation(cell_centroids(tissue),
+                                                      tissue.cell_types, r_max, n_bins,
+                                                      box=traj.box))
+    return structure.average(grs) if grs else None
