@@ -29,17 +29,21 @@ def compile_seconds() -> float:
     return time.perf_counter() - t0
 
 
-def measure(n_cells: int, steps: int | None = None, *, seed: int = 1) -> dict:
-    """Steps per second (CPU time) of the full step (forces, noise, T1s) for ``n_cells``."""
+def measure(n_cells: int, steps: int | None = None, *, seed: int = 1, repeats: int = 3) -> dict:
+    """Steps per second (CPU time) of the full step (forces, noise, T1s) for ``n_cells``:
+    the best of ``repeats`` consecutive blocks of ``steps`` steps (the development machines
+    are virtual; the best block filters out time stolen by other tenants)."""
     sim = Simulation(random_tissue(n_cells, seed=seed), VertexModel(ka=1.0, s0=(3.85, 3.85)),
                      Brownian(dt=0.01, temperature=0.01, l_c=0.04), seed=seed)
     sim.advance(200)
     if steps is None:
         steps = max(200, int(4e6 / n_cells))
     t1_before = sim.t1_count
-    c0 = time.process_time()
-    sim.advance(steps)
-    cpu = time.process_time() - c0
+    cpu = np.inf
+    for _ in range(repeats):
+        c0 = time.process_time()
+        sim.advance(steps)
+        cpu = min(cpu, time.process_time() - c0)
     rate = steps / cpu
     arrays = [sim.tissue.positions, sim.tissue.cell_vertices, sim.tissue.cell_nverts,
               sim.tissue.vertex_cells, sim.tissue.cell_types, sim._forces, sim._candidates,
@@ -49,7 +53,7 @@ def measure(n_cells: int, steps: int | None = None, *, seed: int = 1) -> dict:
         "steps": steps,
         "steps_per_second": rate,
         "ns_per_vertex_step": 1e9 / rate / sim.tissue.n_vertices,
-        "t1_per_step": (sim.t1_count - t1_before) / steps,
+        "t1_per_step": (sim.t1_count - t1_before) / (repeats * steps),
         "bytes_per_cell": sum(a.nbytes for a in arrays) / n_cells,
         "vs_cellgpu": rate / CELLGPU_CPU_STEPS_PER_SECOND[n_cells]
         if n_cells in CELLGPU_CPU_STEPS_PER_SECOND else None,
