@@ -170,3 +170,15 @@ def test_entry_point_runs():
     res = subprocess.run([sys.executable, "-m", "vertexmix.cli", "--version"],
                          capture_output=True, text=True, check=True)
     assert res.stdout.startswith("vertexmix ")
+
+
+def test_atomic_outputs_get_the_usual_permissions(tmp_path):
+    import os
+
+    from vertexmix.atomic import write_text
+
+    write_text(tmp_path / "a.txt", "x")
+    umask = os.umask(0)
+    os.umask(umask)
+    assert (tmp_path / "a.txt").stat().st_mode & 0o777 == 0o666 & ~umask
+    assert [p.name for p in tmp_path.iterdir()] == ["a.txt"]
