@@ -99,6 +99,9 @@ def _plot(ctx, shape, area, classes) -> None:
         y = [r["eb_small_cluster"] for r in sel][::-1] + [r["eb_large_cluster"] for r in sel]
         c.plot(x, y, "o-", ms=3, label=f"s0 = {s:g}")
     c.set_xscale("log")
+    ticks = [0.4, 0.5, 0.67, 1.0, 1.5, 2.0, 2.5]
+    c.set_xticks(ticks, [f"{t:g}" for t in ticks])
+    c.minorticks_off()
     c.set_xlabel("alpha_s = A0_cluster / A0_minority (> 1: large-cell cluster)")
     c.set_ylabel("E_b")
     for i, mix in enumerate(("shape", "area")):
