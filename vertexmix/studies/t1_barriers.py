@@ -40,7 +40,7 @@ def compute(ctx: Context) -> list[Check]:
     from ..model import VertexModel
 
     p = ctx.params
-    kw = {"n_cells": p["n_cells"]}
+    kw = {"n_cells": p["n_cells"], "workers": max(1, ctx.workers or 1)}
     shape = []
     for s in p["s_av"]:
         for d in p["delta"]:
