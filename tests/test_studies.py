@@ -168,3 +168,13 @@ def test_cli_runs_a_study(capsys, tmp_path):
                  "--json"]) == 0
     v = json.loads(capsys.readouterr().out)
     assert v["study"] == "tension-maps" and (tmp_path / "tension-maps" / "verdict.txt").exists()
+
+
+def test_trend_checks_need_two_standard_errors():
+    x = [0.0, 1.0, 2.0, 3.0]
+    assert base.trend_check("up", x, [0.0, 0.1, 0.2, 0.3], [0.01] * 4, +1, "d").holds is True
+    assert base.trend_check("up", x, [0.3, 0.2, 0.1, 0.0], [0.01] * 4, +1, "d").holds is False
+    noisy = base.trend_check("up", x, [0.0, 0.02, -0.01, 0.03], [0.05] * 4, +1, "d")
+    assert noisy.holds is None and "undecided" in noisy.detail
+    slope, se = base.slope_with_error(x, [1.0, 3.0, 5.0, 7.0])
+    assert slope == pytest.approx(2.0) and se == pytest.approx(0.0, abs=1e-12)

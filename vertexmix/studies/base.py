@@ -235,6 +235,51 @@ def trend(x, y) -> float:
     return float(np.polyfit(x[ok], y[ok], 1)[0])
 
 
+def slope_with_error(x, y, sem=None) -> tuple[float, float]:
+    """Least-squares slope of ``y`` on ``x`` and its standard error.
+
+    With standard errors ``sem`` of every ``y`` (all finite and > 0) the fit is weighted,
+    ``w = 1/sem^2``, and ``se = 1 / sqrt(sum w (x - x_w)^2)``; otherwise the error comes
+    from the residuals (NaN with fewer than three points).
+    """
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    e = np.full(x.shape, np.nan) if sem is None else np.asarray(
+        [np.nan if v is None else v for v in sem], dtype=float)
+    ok = np.isfinite(x) & np.isfinite(y)
+    x, y, e = x[ok], y[ok], e[ok]
+    if x.size < 2 or np.ptp(x) == 0:
+        return float("nan"), float("nan")
+    if np.all(np.isfinite(e) & (e > 0)):
+        w = 1.0 / e**2
+        xm = np.sum(w * x) / w.sum()
+        sxx = np.sum(w * (x - xm) ** 2)
+        slope = np.sum(w * (x - xm) * y) / sxx
+        return float(slope), float(1.0 / np.sqrt(sxx))
+    slope, icpt = np.polyfit(x, y, 1)
+    if x.size < 3:
+        return float(slope), float("nan")
+    resid = y - (slope * x + icpt)
+    se = np.sqrt(np.sum(resid**2) / (x.size - 2) / np.sum((x - x.mean()) ** 2))
+    return float(slope), float(se)
+
+
+def trend_check(claim: str, x, y, sem, sign: int, detail: str) -> Check:
+    """Does ``y`` rise (``sign = +1``) or fall (``-1``) with ``x``? Holds when the slope has
+    that sign by more than two standard errors, fails when it has the other sign by more
+    than two, and is undecided (None) in between, or without an error estimate."""
+    slope, se = slope_with_error(x, y, sem)
+    if not (np.isfinite(slope) and np.isfinite(se)):
+        holds = None
+    elif sign * slope > 2 * se:
+        holds = True
+    elif sign * slope < -2 * se:
+        holds = False
+    else:
+        holds = None
+    return Check(claim, holds, f"{detail}; slope {fmt(slope)} +- {fmt(se)}"
+                 + ("" if holds is not None else " (within 2 SE of zero: undecided)"))
+
+
 def shrunk(params: dict, paper: dict) -> list[str]:
     """What a scale changed relative to the paper's: ``"key: paper -> this"`` lines."""
     return [f"{k}: {paper[k]} -> {params[k]}" for k in paper

@@ -36,6 +36,7 @@ from .base import (
     sim_core_hours,
     time_base,
     trend,
+    trend_check,
 )
 
 PAPER = {"n_cells": 400, "replicas": 50, "time_tau": 201_000.0, "dt": 0.001, "ka": 100.0,
@@ -180,14 +181,13 @@ def _plot(ctx, rows, hrow, curves, symbol, btype, bname) -> None:
 def _checks(rows, hrow, symbol, r_max, xi_max, r_trend) -> list[Check]:
     x = [r[symbol] for r in rows]
     dpf = [r["dp_final"] for r in rows]
-    slope = trend(x, dpf)
     radii = [r["cluster_radius"] for r in rows]
     xis = [r["xi_over_xi_hlt"] for r in rows]
     listing = ", ".join(f"{v:g}: {fmt(r['dp_final'], r['dp_final_sem'])}"
                         for v, r in zip(x, rows, strict=True))
     out = [
-        check(f"DP_f rises with {symbol}", slope > 0 if np.isfinite(slope) else None,
-              f"DP_f per {symbol}: {listing}; slope {fmt(slope)}"),
+        trend_check(f"DP_f rises with {symbol}", x, dpf, [r["dp_final_sem"] for r in rows], +1,
+                    f"DP_f per {symbol}: {listing}"),
         check("the HLT mixture reaches DP close to 1 (> 0.7), above every mixture",
               (hrow["dp_final"] > 0.7 and hrow["dp_final"] > np.nanmax(dpf))
               if np.isfinite(hrow["dp_final"]) else None,

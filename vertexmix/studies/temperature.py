@@ -23,7 +23,7 @@ from .base import (
     plt_figure,
     sim_core_hours,
     time_base,
-    trend,
+    trend_check,
 )
 
 PAPER = {"n_cells": 400, "replicas": 280, "time_tau": 201_000.0, "dt": 0.001, "ka": 100.0,
@@ -79,11 +79,11 @@ def compute(ctx: Context) -> list[Check]:
     ctx.figure(fig, "dp_vs_temperature")
     temps = [r["temperature"] for r in rows]
     dpf = [r["dp_final"] for r in rows]
-    slope = trend(np.log(temps), dpf)
     listing = ", ".join(f"{r['temperature']:g}: {fmt(r['dp_final'], r['dp_final_sem'])}"
                         for r in rows)
-    return [check("DP falls as T rises", slope < 0 if np.isfinite(slope) else None,
-                  f"DP_f per T: {listing}; slope dDP_f/dln T = {fmt(slope)}"),
+    return [trend_check("DP falls as T rises", np.log(temps), dpf,
+                        [r["dp_final_sem"] for r in rows], -1,
+                        f"DP_f per T: {listing}; slope is dDP_f / d ln T"),
             check(f"at the highest T the mixture is fully mixed (|DP_f| < {DP_ZERO:g})",
                   abs(dpf[-1]) < DP_ZERO if np.isfinite(dpf[-1]) else None,
                   f"DP_f(T = {temps[-1]:g}) = {fmt(dpf[-1])}")]
