@@ -37,7 +37,8 @@ def test_regular_hexagons_have_the_analytic_energy():
     tissue.check()
     assert np.allclose(shape_indices(tissue), 3.7224, atol=1e-4)
     assert regular_polygon_shape_index(6) == pytest.approx(3.72241943, abs=1e-7)
-    assert regular_polygon_shape_index(5) == pytest.approx(2 * np.sqrt(5) * (5 - 2 * np.sqrt(5)) ** 0.25)
+    pentagon = 2 * np.sqrt(5) * (5 - 2 * np.sqrt(5)) ** 0.25  # the paper's closed form
+    assert regular_polygon_shape_index(5) == pytest.approx(pentagon)
     assert round(regular_polygon_shape_index(5), 3) == 3.812
     areas, _ = cell_areas_perimeters(tissue)
     assert np.allclose(areas, 1.0)
