@@ -144,13 +144,3 @@ def energy_and_forces(tissue, model) -> tuple[float, np.ndarray]:
 def energy(tissue, model) -> float:
     """Total energy ``E`` of eq. 2 (energy units Kp <A0> for Kp = 1)."""
     return energy_and_forces(tissue, model)[0]
-
-
-def cell_energies(tissue, model) -> np.ndarray:
-    """Per-cell ``Ka (A - A0)^2 + Kp (P - P0)^2`` (without the line-tension term)."""
-    from .geometry import cell_areas_perimeters
-
-    a, p = cell_areas_perimeters(tissue)
-    return model.ka * (a - model.cell_a0(tissue.cell_types)) ** 2 + model.kp * (
-        p - model.cell_p0(tissue.cell_types)
-    ) ** 2

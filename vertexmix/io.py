@@ -232,9 +232,6 @@ class Trajectory:
     def n_cells(self) -> int:
         return int(self.cell_types.size)
 
-    def positions(self, i: int) -> np.ndarray:
-        return self.file["frames/positions"][self._index(i)]
-
     def _index(self, i: int) -> int:
         j = i + self._n if i < 0 else i
         if not 0 <= j < self._n:
