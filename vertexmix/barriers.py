@@ -243,36 +243,45 @@ def sample_class(model: VertexModel, name: str, n_edges: int = 250, *, n_cells: 
     types (as in the paper: N = 80, 250 edges), each relaxed with FIRE, until ``n_edges``
     are done. Tissue ``m`` is built from the seeds ``SeedSequence(seed).spawn(...)[m]``, and
     its class edges are taken in a seeded random order, so the result does not depend on
-    ``workers`` (spawned processes that each take whole tissues; in the last batch some
-    edges may be computed and dropped). A class absent from every tissue tried raises
-    :class:`ConfigError`.
+    ``workers`` (spawned processes that each take whole tissues, consumed in order; the
+    last tissues in flight may be computed and dropped). A class absent from every tissue
+    tried raises :class:`ConfigError`.
     """
     k = class_index(name)
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise ConfigError(f"workers: expected a whole number >= 1, got {workers!r}")
-    profiles: list = []
-    n_t = 0
     limit = 1 if tissue is not None else max_tissues
     children = np.random.SeedSequence(seed).spawn(limit)
-    pool = None
-    if workers > 1:
+
+    def task(m: int, cap: int) -> tuple:
+        seeds = tuple(int(x) for x in children[m].generate_state(3) & 0x7FFFFFFF)
+        return (model, name, k, tissue, seeds, n_cells, cap, n_steps, fire)
+
+    profiles: list = []
+    n_t = 0
+    if workers == 1:
+        while len(profiles) < n_edges and n_t < limit:
+            profiles += _tissue_barriers(task(n_t, n_edges - len(profiles)))[0]
+            n_t += 1
+    else:
+        # tissues are consumed in order while `workers` more are in flight; a tissue's time
+        # varies several-fold (minimizations that hit the step cap), so no lockstep batches
         import multiprocessing as mp
+        from collections import deque
         from concurrent.futures import ProcessPoolExecutor
 
-        pool = ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn"))
-    try:
-        while len(profiles) < n_edges and n_t < limit:
-            batch = range(n_t, min(limit, n_t + (workers if pool else 1)))
-            tasks = [(model, name, k, tissue, tuple(int(x) for x in children[m].generate_state(3)
-                                                    & 0x7FFFFFFF),
-                      n_cells, n_edges - len(profiles), n_steps, fire) for m in batch]
-            results = pool.map(_tissue_barriers, tasks) if pool else map(_tissue_barriers, tasks)
-            for done, _ in results:
-                profiles.extend(done[: n_edges - len(profiles)])
-            n_t += len(batch)
-    finally:
-        if pool:
-            pool.shutdown()
+        with ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn")) as pool:
+            pending: deque = deque()
+            submitted = 0
+            while len(profiles) < n_edges and (pending or submitted < limit):
+                while len(pending) < workers and submitted < limit:
+                    pending.append(pool.submit(_tissue_barriers, task(submitted, n_edges)))
+                    submitted += 1
+                done, _ = pending.popleft().result()
+                profiles += done[: n_edges - len(profiles)]
+                n_t += 1
+            for fut in pending:
+                fut.cancel()
     if not profiles:
         where = "the tissue" if tissue is not None else f"{n_t} random tissues"
         raise ConfigError(f"class: no edge of class {name!r} in {where}")
