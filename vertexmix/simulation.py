@@ -62,6 +62,9 @@ class Simulation:
         self._candidates = np.empty(n_edges, dtype=np.int64)
         self._stamps = np.full(self.tissue.n_cells, -1, dtype=np.int64)
         self.steps_per_second = float("nan")
+        # zero steps: compiles (or loads) the kernel outside any timing, and checks that
+        # the initial state has no inverted cell
+        self.advance(0)
 
     @property
     def time(self) -> float:
