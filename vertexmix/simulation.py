@@ -51,7 +51,7 @@ class Simulation:
     rng: np.random.Generator | None = None
     step: int = 0
     t1_count: int = 0
-    operations: list = field(default_factory=list)
+    operations: list[Operation] = field(default_factory=list)
 
     def __post_init__(self) -> None:
         if self.rng is None:
