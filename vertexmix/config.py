@@ -36,13 +36,13 @@ naming it (``model.ka``) and the file.
 from __future__ import annotations
 
 import copy
-import math
 import sys
 from pathlib import Path
 
 import numpy as np
 
 from .errors import ConfigError
+from .validate import INT64_MAX, real_number, whole_number
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -76,23 +76,15 @@ def _check_value(key: str, value, where: str):
         if not isinstance(value, str) or value not in _CHOICES[key]:
             raise ConfigError(f"{where}{key}: expected one of {_CHOICES[key]}, got {value!r}")
         return value
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+    if isinstance(value, str):  # numbers only: TOML strings such as "10" are refused
         raise ConfigError(f"{where}{key}: expected a number, got {value!r}")
-    if key in _INTEGER_KEYS:
-        if float(value) != int(value):
-            raise ConfigError(f"{where}{key}: expected a whole number, got {value!r}")
-        value = int(value)
-    else:
-        value = float(value)
-        if not math.isfinite(value):
-            raise ConfigError(f"{where}{key}: expected a finite number, got {value!r}")
     lo, hi, *kind = _RANGES.get(key, (None, None))
-    if lo is not None and (value < lo or (kind and value == lo)):
-        rel = ">" if kind else ">="
-        raise ConfigError(f"{where}{key}: must be {rel} {lo}, got {value!r}")
-    if hi is not None and value > hi:
-        raise ConfigError(f"{where}{key}: must be <= {hi}, got {value!r}")
-    return value
+    try:
+        if key in _INTEGER_KEYS:
+            return whole_number(key, value, lo=lo, hi=INT64_MAX if hi is None else hi)
+        return real_number(key, value, lo=lo, hi=hi, open_lo=bool(kind))
+    except ConfigError as exc:
+        raise ConfigError(f"{where}{exc}") from None
 
 
 def validate(raw: dict, where: str = "") -> dict:
