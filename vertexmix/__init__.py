@@ -16,6 +16,10 @@ sweeps in ``vertexmix.sweep`` and the paper's figures in ``vertexmix.studies``.
 
 __version__ = "0.1.0"
 
+from .numba_cache import configure as _configure_numba_cache  # noqa: E402
+
+_configure_numba_cache()  # before any kernel module is imported (see vertexmix.numba_cache)
+
 from .build import assign_types, hexagonal_tissue, random_tissue  # noqa: E402
 from .dynamics import Brownian  # noqa: E402
 from .energy import energy, energy_and_forces  # noqa: E402
