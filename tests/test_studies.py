@@ -178,3 +178,26 @@ def test_trend_checks_need_two_standard_errors():
     assert noisy.holds is None and "undecided" in noisy.detail
     slope, se = base.slope_with_error(x, [1.0, 3.0, 5.0, 7.0])
     assert slope == pytest.approx(2.0) and se == pytest.approx(0.0, abs=1e-12)
+
+
+def test_significance_holds_fails_or_is_undecided_by_two_standard_errors():
+    table = [(3.0, 1.0, True), (-3.0, 1.0, False), (1.0, 1.0, None), (-1.0, 1.0, None),
+             (3.0, float("nan"), None), (float("nan"), 1.0, None)]
+    for effect, se, expected in table:
+        c = base.significance("c", effect, se, "d")
+        assert c.holds is expected, (effect, se)
+        assert ("undecided" in c.detail) is (expected is None)
+    scale = base.Scale(n_cells=100, samples=4, time_tau=5000.0)
+    c = base.significance("c", 0.01, 0.01, "d", size=0.01, scale=scale)
+    # SE must shrink to 0.005, i.e. 4x the runs: 16 runs of N = 100
+    assert c.holds is None and "16 runs, N = 100, t = 5 tau_s^0" in c.detail
+    one = base.significance("c", 0.01, float("nan"), "d", scale=base.Scale(100, 1, 5000.0))
+    assert "needs at least 2 runs" in one.detail
+
+
+def test_against_paper_never_agrees():
+    assert base.against_paper("c", 7.1, 0.1, 7.2, 0.2, "d").holds is None
+    far = base.against_paper("c", 5.0, 0.1, 7.2, 0.2, "d")
+    assert far.holds is False and "disagrees" in far.detail
+    assert base.against_paper("c", float("nan"), 0.1, 7.2, 0.2, "d").holds is None
+    assert base.combined_se(3.0, 4.0) == pytest.approx(5.0)

@@ -71,10 +71,122 @@ class Check:
 
 
 def check(claim: str, condition, detail: str) -> Check:
-    """A :class:`Check` whose outcome is ``bool(condition)``, or None for a NaN/None one."""
+    """A :class:`Check` whose outcome is ``bool(condition)``, or None for a NaN/None one.
+
+    Only for exact statements (a count, a zero-temperature identity); a statement about a
+    measured number goes through :func:`significance` so that it carries its error."""
     if condition is None or (isinstance(condition, float) and math.isnan(condition)):
         return Check(claim, None, detail)
     return Check(claim, bool(condition), detail)
+
+
+# ---------------------------------------------------------------------------- verdicts
+N_SE = 2.0
+"""A check holds or fails only when its effect is more than ``N_SE`` standard errors from
+zero; in between it is undecided."""
+
+
+@dataclass(frozen=True)
+class Scale:
+    """What a measurement averaged over: ``samples`` independent samples (runs, tilings,
+    barriers; named by ``unit``) of ``n_cells`` cells, each of ``time_tau`` (tau) when a
+    run. :func:`significance` uses it to name the scale that would resolve an effect."""
+
+    n_cells: int | None = None
+    samples: int | None = None
+    time_tau: float | None = None
+    unit: str = "runs"
+
+    def describe(self, samples: float | None = None) -> str:
+        n = self.samples if samples is None else samples
+        parts = [] if n is None else [f"{int(math.ceil(n)):,} {self.unit}"]
+        if self.n_cells is not None:
+            parts.append(f"N = {self.n_cells}")
+        if self.time_tau is not None:
+            parts.append(f"t = {self.time_tau / TAU_S0:g} tau_s^0")
+        return ", ".join(parts)
+
+
+def run_scale(params: dict, samples: int | None = None) -> Scale:
+    """The :class:`Scale` of a Brownian study's parameters (``n_cells``, ``replicas``,
+    ``time_tau``); ``samples`` overrides the number of runs averaged."""
+    n = params.get("n_cells")
+    return Scale(n if isinstance(n, int) else None,
+                 params.get("replicas") if samples is None else samples,
+                 params.get("time_tau"), "runs")
+
+
+def decide(effect: float, se: float, n_se: float = N_SE) -> bool | None:
+    """True when ``effect > n_se * se``, False when ``effect < -n_se * se``, None (undecided)
+    in between or when either is NaN or the error is unknown."""
+    if effect is None or se is None or not (np.isfinite(effect) and np.isfinite(se)):
+        return None
+    if effect > n_se * se:
+        return True
+    if effect < -n_se * se:
+        return False
+    return None
+
+
+def resolving(se: float, size: float, scale: Scale | None, n_se: float = N_SE) -> str:
+    """The scale at which an effect of ``size`` would lie ``n_se`` standard errors from
+    zero, assuming ``se ~ 1 / sqrt(samples)`` (more cells or a longer plateau shrink it
+    too, about as ``1 / sqrt(N t)`` for a plateau mean)."""
+    if scale is None:
+        return ""
+    if not (se is not None and np.isfinite(se) and se > 0):
+        return (f"; no standard error at {scale.describe()} "
+                f"(needs at least 2 {scale.unit})" if scale.samples is not None and
+                scale.samples < 2 else "; no standard error")
+    if not (size is not None and np.isfinite(size) and size != 0):
+        return f"; no effect size to resolve at {scale.describe()}"
+    factor = (n_se * se / abs(size)) ** 2
+    if scale.samples is None:
+        return f"; resolving {fmt(abs(size))} needs about {fmt(factor, digits=2)}x the samples"
+    return (f"; resolving an effect of {fmt(abs(size))} needs SE < {fmt(abs(size) / n_se)}: "
+            f"about {scale.describe(max(2.0, scale.samples * factor))} "
+            f"(now {scale.describe()})")
+
+
+def significance(claim: str, effect: float, se: float, detail: str, *,
+                 size: float | None = None, scale: Scale | None = None,
+                 n_se: float = N_SE) -> Check:
+    """A check of ``effect > 0`` (write the claim so that it is: a slope times its sign, a
+    difference ``ours - bound``, a ratio minus one): holds beyond ``+n_se`` standard errors,
+    fails beyond ``-n_se``, undecided in between (:func:`decide`). The detail gets the
+    effect, its error and their ratio; when undecided, also the scale (:class:`Scale`)
+    that would resolve an effect of ``size`` (default: the measured ``|effect|``, i.e.
+    the scale at which the present value would be significant)."""
+    holds = decide(effect, se, n_se)
+    z = effect / se if (se is not None and np.isfinite(effect) and np.isfinite(se)
+                        and se > 0) else float("nan")
+    text = f"{detail}; effect {fmt(effect, se)} ({fmt(z, digits=2)} SE)"
+    if holds is None:
+        text += f" (within {n_se:g} SE: undecided)" + resolving(
+            se, abs(effect) if size is None else size, scale, n_se)
+    return Check(claim, holds, text)
+
+
+def combined_se(*errors: float) -> float:
+    """``sqrt(sum se_i^2)`` (independent errors); NaN when any is NaN or None."""
+    e = np.array([np.nan if v is None else v for v in errors], dtype=float)
+    return float(np.sqrt(np.sum(e**2))) if np.all(np.isfinite(e)) else float("nan")
+
+
+def against_paper(claim: str, ours: float, se: float, paper: float, paper_se: float,
+                  detail: str, *, scale: Scale | None = None, n_se: float = N_SE) -> Check:
+    """Is our number consistent with the paper's ``paper +- paper_se``? It *fails* when
+    they differ by more than ``n_se`` combined standard errors and is otherwise undecided
+    (agreement within errors is not proof); never holds."""
+    diff = float(ours) - float(paper)
+    err = combined_se(se, paper_se)
+    differs = decide(abs(diff), err, n_se)
+    text = (f"{detail}; ours {fmt(ours, se)} vs paper {fmt(paper, paper_se)}: difference "
+            f"{fmt(diff, err)}")
+    if differs:
+        return Check(claim, False, text + f" (beyond {n_se:g} SE: disagrees)")
+    return Check(claim, None, text + f" (within {n_se:g} SE: consistent, undecided)"
+                 + resolving(se, abs(diff) if abs(diff) > 0 else paper_se, scale, n_se))
 
 
 @dataclass(frozen=True)
@@ -263,21 +375,15 @@ def slope_with_error(x, y, sem=None) -> tuple[float, float]:
     return float(slope), float(se)
 
 
-def trend_check(claim: str, x, y, sem, sign: int, detail: str) -> Check:
-    """Does ``y`` rise (``sign = +1``) or fall (``-1``) with ``x``? Holds when the slope has
-    that sign by more than two standard errors, fails when it has the other sign by more
-    than two, and is undecided (None) in between, or without an error estimate."""
+def trend_check(claim: str, x, y, sem, sign: int, detail: str, *,
+                scale: Scale | None = None, size: float | None = None) -> Check:
+    """Does ``y`` rise (``sign = +1``) or fall (``-1``) with ``x``? :func:`significance` of
+    ``sign * slope`` (weighted by ``sem`` when given): holds when the slope has that sign by
+    more than two standard errors, fails when it has the other sign by more than two, and
+    is undecided in between, or without an error estimate."""
     slope, se = slope_with_error(x, y, sem)
-    if not (np.isfinite(slope) and np.isfinite(se)):
-        holds = None
-    elif sign * slope > 2 * se:
-        holds = True
-    elif sign * slope < -2 * se:
-        holds = False
-    else:
-        holds = None
-    return Check(claim, holds, f"{detail}; slope {fmt(slope)} +- {fmt(se)}"
-                 + ("" if holds is not None else " (within 2 SE of zero: undecided)"))
+    return significance(claim, sign * slope, se,
+                        f"{detail}; slope {fmt(slope)} +- {fmt(se)}", scale=scale, size=size)
 
 
 def shrunk(params: dict, paper: dict) -> list[str]:
