@@ -28,6 +28,8 @@ A configuration has four sections (every key optional; defaults below)::
     write_every = 1000   # trajectory frame period (steps)
     checkpoint_every = 10000
     analyze_every = 0    # live DP / cluster analysis period (0 = off)
+    t_eq = 0.0           # equilibration time (tau) that `analyze` leaves out of the plateau
+                         # and D_eff fits; Tables S1-S2 use 1000
 
 An unknown section or key, or a value of the wrong kind, raises :class:`ConfigError`
 naming it (``model.ka``) and the file.
@@ -54,7 +56,7 @@ DEFAULTS: dict[str, dict] = {
     "model": {"s0": 3.85, "delta": 0.0, "a0_ratio": 1.0, "ka": 1.0, "kp": 1.0, "gamma": 0.0},
     "dynamics": {"dt": 0.01, "temperature": 0.01, "mu": 1.0, "l_c": 0.04},
     "run": {"steps": 10000, "seed": 1, "write_every": 1000, "checkpoint_every": 10000,
-            "analyze_every": 0},
+            "analyze_every": 0, "t_eq": 0.0},
 }
 
 _INTEGER_KEYS = {"tissue.cells", "tissue.lloyd_steps", "run.steps", "run.seed",
@@ -66,7 +68,7 @@ _RANGES = {
     "model.kp": (0, None), "dynamics.dt": (0, None, "open"), "dynamics.temperature": (0, None),
     "dynamics.mu": (0, None, "open"), "dynamics.l_c": (0, None), "run.steps": (0, None),
     "run.seed": (0, None), "run.write_every": (1, None), "run.checkpoint_every": (1, None),
-    "run.analyze_every": (0, None),
+    "run.analyze_every": (0, None), "run.t_eq": (0, None),
 }
 
 
