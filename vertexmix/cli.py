@@ -17,7 +17,7 @@ from . import __version__
 from .errors import VertexmixError
 
 COMMANDS = ("run", "demo", "benchmark", "analyze", "minimize", "barrier", "tension",
-            "experiment", "sweep", "reproduce")
+            "experiment", "sweep", "reproduce", "export", "movie")
 
 
 class _Parser(argparse.ArgumentParser):
