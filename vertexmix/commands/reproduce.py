@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 
+from ..errors import ConfigError
 from .common import add_json_flag
 
 
@@ -42,13 +43,13 @@ def main(args) -> int:
                 print(f"{r['name']:<16} {r['figures']:<24} {r['claim']}")
         return 0
     if not args.out:
-        raise ValueError("reproduce: --out DIR is required")
+        raise ConfigError("reproduce: --out DIR is required")
     if args.workers is not None and args.workers < 1:
-        raise ValueError(f"--workers: must be >= 1, got {args.workers}")
+        raise ConfigError(f"--workers: must be >= 1, got {args.workers}")
     try:
         study = studies.get(args.name)
     except KeyError as exc:
-        raise ValueError(f"reproduce: unknown {exc.args[0]}") from None
+        raise ConfigError(f"reproduce: unknown {exc.args[0]}") from None
     verdict = studies.run_study(study, args.scale, args.out, workers=args.workers,
                                 scheduler=args.scheduler)
     if args.json:
