@@ -7,7 +7,8 @@ Euler-Maruyama step (paper, Methods), for every vertex ``i`` and component:
 with ``F_i = -dE/dr_i`` and the bare diffusion constant ``D0 = mu T``. One step, in order:
 
 1. forces and energy at the current positions; edges shorter than ``l_c`` are listed;
-2. the allowed T1s among them are done (see :mod:`vertexmix.topology`); for each, the
+2. the allowed T1s among them are done, shortest edge first (see
+   :mod:`vertexmix.topology`); for each, the
    force contributions of its four cells are subtracted before and added back after, so
    the forces are those of the new topology without a second pass over the tissue;
 3. every vertex moves by the update above and is wrapped back into the box.
@@ -29,7 +30,7 @@ from .energy import accumulate_forces, add_cell_forces
 from .errors import ConfigError
 from .geometry import wrap
 from .model import _number
-from .topology import T1_NEW_LENGTH_FACTOR, t1_cells, t1_execute
+from .topology import T1_NEW_LENGTH_FACTOR, shortest_first, t1_cells, t1_execute
 
 
 @dataclass(frozen=True)
@@ -76,6 +77,7 @@ def brownian_steps(
         )
         if bad >= 0:
             return s, t1_done, bad
+        shortest_first(candidates, n_short, positions, cell_vertices, cell_nverts, box)
         for m in range(n_short):
             u, d, left, right, i, j = t1_cells(candidates[m], cell_vertices, cell_nverts,
                                                vertex_cells, stamps, step0 + s)

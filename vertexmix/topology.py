@@ -22,8 +22,9 @@ new vertices, 0.75 l_c either side of the old midpoint, can poke through a cell 
 than that). A T1 is skipped when ``U`` or ``D`` is a triangle (it would drop below 3 sides), when
 ``L`` or ``R`` already has ``MAX_SIDES`` sides, when the four cells are not distinct, on a
 free boundary, and when any of the four cells took part in another T1 in the same step
-(two T1s that share a vertex always share a cell). Candidates are processed in the order
-they were found, so a step is deterministic.
+(two T1s that share a vertex always share a cell). Candidates are processed shortest edge
+first, so which of two such T1s is done does not depend on how cells and vertices are
+numbered, and a step is deterministic.
 """
 
 from __future__ import annotations
@@ -158,12 +159,43 @@ def t1_execute(u, d, left, right, i, j, positions, cell_vertices, cell_nverts, v
 
 
 @nb.njit(cache=True)
+def shortest_first(candidates, n_candidates, positions, cell_vertices, cell_nverts, box):
+    """Sort the first ``n_candidates`` short edges in place by length, shortest first (equal
+    lengths by candidate code). Of two T1s that share a cell the shorter edge is then done
+    first, whatever the numbering of cells and vertices (insertion sort: the list is short)."""
+    if n_candidates < 2:
+        return
+    max_sides = cell_vertices.shape[1]
+    lengths = np.empty(n_candidates)
+    for m in range(n_candidates):
+        c = candidates[m] // max_sides
+        k = candidates[m] % max_sides
+        i = cell_vertices[c, k]
+        j = cell_vertices[c, (k + 1) % cell_nverts[c]]
+        dx = min_image(positions[j, 0] - positions[i, 0], box[0])
+        dy = min_image(positions[j, 1] - positions[i, 1], box[1])
+        lengths[m] = dx * dx + dy * dy
+    for m in range(1, n_candidates):
+        code = candidates[m]
+        length = lengths[m]
+        q = m - 1
+        while q >= 0 and (lengths[q] > length or (lengths[q] == length and candidates[q] > code)):
+            candidates[q + 1] = candidates[q]
+            lengths[q + 1] = lengths[q]
+            q -= 1
+        candidates[q + 1] = code
+        lengths[q + 1] = length
+
+
+@nb.njit(cache=True)
 def apply_t1s(
     candidates, n_candidates, positions, cell_vertices, cell_nverts, vertex_cells, box,
     new_length, stamps, step,
 ):
     """Do the allowed T1s on the listed short edges, in order, and return how many were
-    done. ``stamps[cell] == step`` marks cells already touched in this step."""
+    done. ``stamps[cell] == step`` marks cells already touched in this step. The list is
+    put in order first (:func:`shortest_first`)."""
+    shortest_first(candidates, n_candidates, positions, cell_vertices, cell_nverts, box)
     done = 0
     for m in range(n_candidates):
         u, d, left, right, i, j = t1_cells(candidates[m], cell_vertices, cell_nverts,
