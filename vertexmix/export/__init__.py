@@ -1,0 +1,95 @@
+"""Export trajectories to the tools users already have: ParaView, OVITO, HOOMD, tyssue, tables.
+
+=========  ==============================================================  ================
+format     files written into ``OUT``                                      read by
+=========  ==============================================================  ================
+``vtk``    ``cells_NNNNNN.vtu``, ``edges_NNNNNN.vtu`` per frame and the     ParaView, VisIt,
+           time series ``cells.pvd``, ``edges.pvd`` (:mod:`.vtk`)          meshio, pyvista
+``xdmf``   ``cells.xdmf``, ``edges.xdmf`` (temporal collections) with       ParaView, VisIt
+           their data in ``tissue.h5`` (:mod:`.xdmf`)
+``gsd``    ``trajectory.gsd`` (:mod:`.gsd`)                                OVITO, HOOMD,
+                                                                           freud, gsd
+``csv``    ``frames.csv``, ``cells.csv``, ``edges.csv`` (:mod:`.table`)     anything
+=========  ==============================================================  ================
+
+and, for one frame in memory, :func:`to_tyssue` (tyssue's ``vert``/``edge``/``face``
+DataFrames). Every format carries the same per-cell and per-edge quantities, built in
+:mod:`.frames` (:func:`~.frames.frame_data`, :func:`~.frames.iter_frames`): cell type,
+area, perimeter, shape index, pressure, local DP, and the line tension of every edge
+(:mod:`vertexmix.tension`). Polygons are unwrapped across the periodic boundary, each cell
+drawn whole. The optional dependencies (meshio, gsd, pandas) come with
+``pip install "vertexmix[export]"``.
+"""
+
+from __future__ import annotations
+
+import importlib
+from pathlib import Path
+
+from ..errors import ConfigError, VertexmixError
+
+FORMATS = ("vtk", "xdmf", "gsd", "csv")
+
+
+class MissingDependencyError(VertexmixError, ImportError):
+    """An optional dependency is not installed; the message names the extra that brings it."""
+
+
+def require(module: str, extra: str = "export"):
+    """Import an optional dependency, or fail with one line naming the extra to install."""
+    try:
+        return importlib.import_module(module)
+    except ImportError:
+        raise MissingDependencyError(
+            f"{module} is needed for this: pip install \"vertexmix[{extra}]\"") from None
+
+
+def to_vtk(traj, out, frames: str | None = None, *, progress: bool = False) -> list[Path]:
+    """Per-frame VTK (``.vtu``) files of cells and edges plus ``.pvd`` series (:mod:`.vtk`)."""
+    from .vtk import write_vtk
+
+    return write_vtk(traj, out, frames, progress=progress)
+
+
+def to_xdmf(traj, out, frames: str | None = None, *, progress: bool = False) -> list[Path]:
+    """XDMF temporal collections of cells and edges, data in HDF5 (:mod:`.xdmf`)."""
+    from .xdmf import write_xdmf
+
+    return write_xdmf(traj, out, frames, progress=progress)
+
+
+def to_gsd(traj, out, frames: str | None = None, *, progress: bool = False) -> list[Path]:
+    """A GSD trajectory (HOOMD schema) of cell centres, vertices and edges (:mod:`.gsd`)."""
+    from .gsd import write_gsd
+
+    return write_gsd(traj, out, frames, progress=progress)
+
+
+def to_csv(traj, out, frames: str | None = None, *, progress: bool = False) -> list[Path]:
+    """Long-format tables of frames, cells and edges (:mod:`.table`)."""
+    from .table import write_csv
+
+    return write_csv(traj, out, frames, progress=progress)
+
+
+def to_tyssue(tissue, model=None) -> dict:
+    """tyssue's datasets ``{"vert", "edge", "face"}`` of one tissue (:mod:`.tyssue`)."""
+    from .tyssue import tyssue_datasets
+
+    return tyssue_datasets(tissue, model)
+
+
+WRITERS = {"vtk": to_vtk, "xdmf": to_xdmf, "gsd": to_gsd, "csv": to_csv}
+
+
+def export(traj, out, fmt: str, frames: str | None = None, *,
+           progress: bool = False) -> list[Path]:
+    """Write ``traj`` (a :class:`~vertexmix.io.Trajectory` or a path) into the folder
+    ``out`` in format ``fmt`` (one of :data:`FORMATS`); returns the files written."""
+    if fmt not in WRITERS:
+        raise ConfigError(f"--format: expected one of {', '.join(FORMATS)}, got {fmt!r}")
+    return WRITERS[fmt](traj, out, frames, progress=progress)
+
+
+__all__ = ["FORMATS", "MissingDependencyError", "export", "require", "to_csv", "to_gsd",
+           "to_tyssue", "to_vtk", "to_xdmf"]
