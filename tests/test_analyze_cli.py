@@ -16,11 +16,23 @@ from vertexmix.io import Trajectory, TrajectoryWriter
 KEYS = ("dp_final", "dp_final_sem", "cluster_radius", "xi", "d_eff", "d_eff_by_type", "t_half")
 
 
-def _run(path, seed, steps=3000):
-    tissue = vm.assign_types(vm.random_tissue(64, seed=seed), "random", seed=seed)
+T_EQ = 5.0
+
+
+def code(argv) -> int:
+    """Exit status of the command line (a usage error of the parser exits 2)."""
+    try:
+        return main(argv)
+    except SystemExit as exc:
+        return int(exc.code)
+
+
+def _run(path, seed, steps=3000, cells=64, config=None):
+    tissue = vm.assign_types(vm.random_tissue(cells, seed=seed), "random", seed=seed)
     model = vm.VertexModel.bidisperse(3.85, 0.4)
     sim = vm.Simulation(tissue, model, vm.Brownian(dt=0.01, temperature=0.01), seed=seed)
-    writer = TrajectoryWriter(path, 100, sim)
+    writer = TrajectoryWriter(path, 100, sim,
+                              config={"run": {"t_eq": T_EQ}} if config is None else config)
     live = LiveAnalyzer(writer, 50)
     sim.operations += [live, writer]
     sim.run(steps)
@@ -102,7 +114,66 @@ def test_analyze_bad_input(trajs, tmp_path, capsys):
     assert "empty.h5" in err and "no frames" in err
     assert main(["analyze", str(tmp_path / "missing.h5"), "--out", str(tmp_path / "o")]) == 2
     assert "no such file" in capsys.readouterr().err
-    assert main(["analyze", str(trajs[0]), "--out", str(tmp_path / "o"),
+    assert code(["analyze", str(trajs[0]), "--out", str(tmp_path / "o"),
                  "--plateau-fraction", "0"]) == 2
     assert "--plateau-fraction" in capsys.readouterr().err
     assert not (tmp_path / "o" / "summary.json").exists()
+
+
+def test_t_eq_discards_the_first_frames_from_plateau_gr_and_msd(trajs, tmp_path):
+    stored = analyze_trajectory(trajs[0], plateau_fraction=1.0)
+    assert stored.t_eq == T_EQ and "run.t_eq" in stored.t_eq_source
+    assert stored.first_equilibrated == 5 and stored.times[5] == pytest.approx(T_EQ)
+    assert stored.msd.t.size == 26 and stored.dp.size == 31  # DP(t) keeps every frame
+    s = stored.summary()
+    assert s["n_frames_discarded"] == 5 and "5 frames" in s["discarded"]
+    assert s["dp_final"] == pytest.approx(np.mean(stored.dp[5:]))
+    later = analyze_trajectory(trajs[0], plateau_fraction=1.0, gr_fraction=1.0, t_eq=12.5)
+    assert later.first_equilibrated == 13 and later.msd.t.size == 18
+    assert later.summary()["dp_final"] == pytest.approx(np.mean(later.dp[13:]))
+    assert later.gr.n_frames == 18
+    none = analyze_trajectory(trajs[0], t_eq=0)
+    assert none.first_equilibrated == 0 and none.msd.t.size == 31
+    bare = tmp_path / "bare.h5"  # no run.t_eq stored: the tables' 1000 tau, too long here
+    _run(bare, 3, steps=200, config={})
+    with pytest.raises(vm.ConfigError, match=r"1000 tau \(Tables S1-S2.*--t-eq"):
+        analyze_trajectory(bare)
+
+
+def test_dp_random_and_excess_in_summary_and_csv(trajs, tmp_path, capsys):
+    out = tmp_path / "o"
+    assert main(["analyze", str(trajs[0]), "--out", str(out), "--json", "--no-plots"]) == 0
+    s = json.loads(capsys.readouterr().out)
+    with Trajectory(trajs[0]) as tr:
+        n1 = int(tr.cell_types.sum())
+    exact = 2 * (n1 * (n1 - 1) + (64 - n1) * (63 - n1)) / (64 * 63) - 1
+    assert s["dp_random"] == pytest.approx(exact, rel=1e-12)
+    assert s["dp_excess"] == pytest.approx(s["dp_final"] - exact, rel=1e-9)
+    res = analyze_trajectory(trajs[0])
+    assert np.allclose(res.cluster_radius, np.sqrt(2) * res.cluster_radius_gyration,
+                       equal_nan=True) and np.isfinite(res.cluster_radius).any()
+    assert 0.0 <= s["cluster_wraps"] <= 1.0
+    with open(out / "timeseries.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert float(rows[7]["dp_excess"]) == pytest.approx(float(rows[7]["dp"]) - exact, abs=1e-9)
+    assert float(rows[0]["dp_random"]) == pytest.approx(exact, rel=1e-9)
+    assert "cluster_wraps_type1" in rows[0] and "cluster_radius_gyration_type0" in rows[0]
+
+
+def test_analyze_refuses_bad_bins_mixed_ensembles_and_duplicates(trajs, tmp_path, capsys):
+    o = tmp_path / "o"
+    assert main(["analyze", str(trajs[0]), "--out", str(o), "--bin-width", "1e-9"]) == 2
+    err = capsys.readouterr().err
+    assert "--bin-width" in err or "bin_width" in err
+    assert "4e+09 bins" in err and len(err.strip().splitlines()) == 1
+    assert code(["analyze", str(trajs[0]), "--out", str(o), "--bin-width", "inf"]) == 2
+    assert "--bin-width" in capsys.readouterr().err
+    assert main(["analyze", str(trajs[0]), str(trajs[0]), "--out", str(o)]) == 2
+    assert "given twice" in capsys.readouterr().err
+    other = tmp_path / "n36.h5"
+    _run(other, 4, steps=600, cells=36)
+    assert main(["analyze", str(trajs[0]), str(other), "--out", str(o)]) == 2
+    assert "one N" in capsys.readouterr().err
+    assert code(["analyze", str(trajs[0]), "--out", str(o), "--t-eq", "-1"]) == 2
+    assert "--t-eq" in capsys.readouterr().err
+    assert not o.exists()

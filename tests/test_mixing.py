@@ -11,7 +11,7 @@ from vertexmix.analysis import (
     local_demixing,
     neighbor_counts,
 )
-from vertexmix.analysis.mixing import dispersed_type
+from vertexmix.analysis.mixing import demixing_baseline, dispersed_type, random_demixing
 
 A_HEX = np.sqrt(2.0 / np.sqrt(3.0))  # centre spacing of unit-area hexagons
 
@@ -135,11 +135,14 @@ def test_hand_built_clusters_with_wrapping():
     la, lb = cl.labels[a_cells[0]], cl.labels[b_cells[0]]
     assert np.all(cl.labels[a_cells] == la) and np.all(cl.labels[b_cells] == lb)
     # hand values: three collinear centres a apart: R_g = a sqrt(2/3); two: a/2
-    assert cl.radius[la] == pytest.approx(A_HEX * np.sqrt(2.0 / 3.0), rel=1e-9)
-    assert cl.radius[lb] == pytest.approx(A_HEX / 2.0, rel=1e-9)
+    assert cl.radius_gyration[la] == pytest.approx(A_HEX * np.sqrt(2.0 / 3.0), rel=1e-9)
+    assert cl.radius_gyration[lb] == pytest.approx(A_HEX / 2.0, rel=1e-9)
+    assert cl.radius[la] == pytest.approx(np.sqrt(2.0) * cl.radius_gyration[la], rel=1e-12)
     assert abs(c[b_cells[0], 0] - c[b_cells[1], 0]) > lx / 2  # it really wraps
     assert not cl.percolating[la] and not cl.percolating[lb]
-    assert cl.mean_radius(1) == pytest.approx(0.5 * (A_HEX * np.sqrt(2 / 3) + A_HEX / 2))
+    assert cl.mean_radius(1, gyration=True) == pytest.approx(
+        0.5 * (A_HEX * np.sqrt(2 / 3) + A_HEX / 2))
+    assert cl.wraps(0) and not cl.wraps(1)
     # the majority type wraps around the box: one percolating cluster, no finite radius
     zero = np.flatnonzero(cl.types == 0)
     assert zero.size == 1 and cl.percolating[zero[0]] and np.isnan(cl.radius[zero[0]])
@@ -157,5 +160,43 @@ def test_stripe_percolates_and_singletons_have_zero_radius():
     cl2 = find_clusters(np.zeros(t.n_cells, int), pairs[:0], c, t.box)
     assert np.all(cl2.sizes == 1) and np.all(cl2.radius == 0.0)
     assert np.isnan(cl2.mean_radius(0))
+    assert cl2.mean_radius(0, min_size=1) == 0.0  # counted only when asked: R = 0
     no_centres = find_clusters(alternating, pairs)
     assert np.all(np.isnan(no_centres.radius)) and no_centres.unwrapped is None
+
+
+def test_cluster_radius_of_a_disc_is_its_equivalent_disc_radius():
+    # 200 unit-area hexagons nearest a corner of the box (the disc crosses both boundaries)
+    t = vm.hexagonal_tissue(30, 30)
+    c, pairs = vm.cell_centroids(t), t.cell_neighbor_pairs()
+    d = c - t.box * np.rint(c / t.box)
+    disc = np.argsort(np.hypot(d[:, 0], d[:, 1]), kind="stable")[:200]
+    types = np.zeros(t.n_cells, dtype=int)
+    types[disc] = 1
+    cl = find_clusters(types, pairs, c, t.box)
+    (one,) = np.flatnonzero(cl.types == 1)
+    assert cl.sizes[one] == 200 and not cl.percolating[one]
+    assert cl.radius[one] == pytest.approx(np.sqrt(200 / np.pi), rel=0.05)
+    assert cl.radius_gyration[one] == pytest.approx(np.sqrt(100 / np.pi), rel=0.05)
+    assert cl.mean_radius(1) == cl.radius[one] and cl.wraps(0) and not cl.wraps(1)
+
+
+@pytest.mark.parametrize("n1", [200, 120, 37])
+def test_random_baseline_is_the_mean_over_random_placements(random400, n1):
+    t, pairs = random400
+    n = t.n_cells
+    expected = random_demixing([n - n1, n1])
+    types = (np.arange(n) < n1).astype(int)
+    assert demixing_baseline(types) == expected
+    rng = np.random.default_rng(n1)
+    dp, by1 = [], []
+    for _ in range(400):
+        perm = rng.permutation(types)
+        dp.append(demixing_parameter(perm, pairs))
+        by1.append(demixing_by_type(perm, pairs)[1])
+    for values, exact in ((dp, expected), (by1, -1.0 / (n - 1))):
+        mean, sem = np.mean(values), np.std(values, ddof=1) / np.sqrt(len(values))
+        assert abs(mean - exact) < 3 * sem, (mean, exact, sem)
+    # the 50:50 value, and how far it is from the infinite-N 0 at N = 400
+    assert random_demixing([200, 200]) == pytest.approx(-1 / 399, rel=1e-12)
+    assert random_demixing([1]) != random_demixing([1])  # NaN below two cells

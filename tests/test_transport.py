@@ -107,7 +107,7 @@ def fluid_solid(tmp_path_factory):
         sim.operations.append(writer)
         sim.run(50_000)
         writer.close()
-        out[s0] = analyze_trajectory(path).summary()
+        out[s0] = analyze_trajectory(path, t_eq=0).summary()
     return out
 
 

@@ -27,8 +27,10 @@ def _band(ax, x, y, err, **kw):
     return line
 
 
-def plot_dp(curves: dict, ax=None, *, dp_final=None, t_half=None, n_runs: int = 1):
-    """DP(t) on a logarithmic time axis (t > 0), all cells and per type, +- SE."""
+def plot_dp(curves: dict, ax=None, *, dp_final=None, t_half=None, n_runs: int = 1,
+            dp_random=None, t_eq=None):
+    """DP(t) on a logarithmic time axis (t > 0), all cells and per type, +- SE, with the
+    mixed-state baseline ``dp_random`` and the end of the equilibration ``t_eq``."""
     ax = _axes(ax)
     t = curves["time"]
     pos = t > 0
@@ -38,6 +40,11 @@ def plot_dp(curves: dict, ax=None, *, dp_final=None, t_half=None, n_runs: int = 
               color=COLORS[b], lw=1, label=f"type {b} (corrected)")
     if dp_final is not None:
         ax.axhline(dp_final, color="0.4", ls="--", lw=0.8, label=f"DP_f = {dp_final:.3f}")
+    if dp_random is not None:
+        ax.axhline(dp_random, color="0.6", ls="-.", lw=0.8,
+                   label=f"random mixture {dp_random:.4f}")
+    if t_eq is not None and t_eq > 0:
+        ax.axvspan(t[pos][0], t_eq, color="0.9", zorder=0, label="equilibration (t_eq)")
     if t_half is not None and t_half > 0:
         ax.axvline(t_half, color="0.4", ls=":", lw=0.8, label=f"t_1/2 = {t_half:.3g}")
     ax.set_xscale("log")
@@ -49,7 +56,7 @@ def plot_dp(curves: dict, ax=None, *, dp_final=None, t_half=None, n_runs: int = 
 
 
 def plot_cluster_radius(curves: dict, ax=None, *, dispersed: int | None = None):
-    """Mean cluster radius of gyration R(t) per type (clusters of >= 2 cells)."""
+    """Mean cluster radius R(t) = sqrt(2) R_g per type (clusters of >= 2 cells)."""
     ax = _axes(ax)
     t = curves["time"]
     for b in (0, 1):
@@ -59,7 +66,7 @@ def plot_cluster_radius(curves: dict, ax=None, *, dispersed: int | None = None):
               label=label)
     ax.set_xlabel("time t")
     ax.set_ylabel("cluster radius R (sqrt(<A0>))")
-    ax.set_title("mean radius of gyration, clusters of >= 2 cells")
+    ax.set_title("equivalent-disc radius sqrt(2) R_g, clusters of >= 2 cells", fontsize=9)
     ax.legend(fontsize=7)
     return ax
 

@@ -9,10 +9,15 @@ At each trigger it stores, through ``writer.append_series(name, step, value)``, 
 series (units: DP dimensionless, radii in sqrt(<A0>)):
 
 * ``dp``                          DP over all cells (eq. 3);
+* ``dp_random``, ``dp_excess``    DP of the mixed state of this N and composition
+                                  (``-1/(N-1)`` at 50:50) and ``DP - dp_random``;
 * ``dp_by_type``                  (2,) composition-corrected DP of types 0 and 1;
-* ``cluster_radius``              (2,) mean radius of gyration of the clusters of >= 2 cells
-                                  of each type (see :mod:`vertexmix.analysis.mixing`);
+* ``cluster_radius``              (2,) mean equivalent-disc radius ``sqrt(2) R_g`` of the
+                                  clusters of >= 2 cells of each type that do not wrap the
+                                  box (see :mod:`vertexmix.analysis.mixing`);
+* ``cluster_radius_gyration``     (2,) the same mean of R_g;
 * ``largest_cluster_fraction``    (2,) largest cluster / cells of that type;
+* ``cluster_wraps``               (2,) 1.0 when a cluster of that type wraps the box;
 * ``centroids``                   (N, 2) wrapped cell centres (only with
                                   ``store_centroids=True``), for an MSD sampled more finely
                                   than the frames.
@@ -29,7 +34,8 @@ from ..errors import ConfigError
 from ..geometry import cell_centroids
 from .trajectory import frame_observables
 
-SERIES = ("dp", "dp_by_type", "cluster_radius", "largest_cluster_fraction")
+SERIES = ("dp", "dp_random", "dp_excess", "dp_by_type", "cluster_radius",
+          "cluster_radius_gyration", "largest_cluster_fraction", "cluster_wraps")
 
 
 class LiveAnalyzer:

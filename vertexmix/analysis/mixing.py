@@ -11,17 +11,32 @@ of microscopy nuclei are analysed the same way:
 Definitions (DESIGN.md section 3):
 
 * ``DP_j = 2 (N_s/N_t - 1/2)`` with ``N_s`` the number of same-type neighbours of cell
-  ``j`` and ``N_t`` its number of neighbours; ``DP = <DP_j>`` over cells (eq. 3). DP = 0
-  for a random 50:50 mixture, 1 for complete sorting (infinite system).
+  ``j`` and ``N_t`` its number of neighbours; ``DP = <DP_j>`` over cells (eq. 3). DP = 1
+  for complete sorting (infinite system).
+* The mixed baseline (:func:`random_demixing`): when the ``N_b`` cells of each type ``b``
+  are placed on the ``N`` cells of a fixed tissue at random, every neighbour of a type-b
+  cell is of type b with probability ``(N_b - 1)/(N - 1)``, so, on any neighbour graph,
+
+      E[DP] = 2 sum_b N_b (N_b - 1) / (N (N - 1)) - 1,
+
+  ``-1/(N - 1)`` at 50:50 (the paper's "DP = 0 in a completely mixed state" is the
+  infinite-N limit). ``dp_excess = DP - dp_random`` is the demixing relative to the mixed
+  state (the paper's "demixing relative to mixed scenario", Fig. 5c).
 * Composition-corrected per-type form for a number fraction ``x_b`` of type ``b``:
-  ``DP_b = (<N_s/N_t>_b - x_b) / (1 - x_b)``; it is 0 for a random mixture of any
-  composition and equals eq. 3 restricted to type ``b`` when ``x_b = 1/2``.
+  ``DP_b = (<N_s/N_t>_b - x_b) / (1 - x_b)``; it equals eq. 3 restricted to type ``b`` when
+  ``x_b = 1/2``. For the random placement above its expectation is ``-1/(N - 1)`` for every
+  type and composition (0 for independent random types).
 * Clusters: connected components of the graph of same-type neighbour pairs. The radius of
-  gyration of a cluster, ``R_g = sqrt(<|r_i - r_cm|^2>)`` (lengths in units of
-  sqrt(<A0>)), uses centres unwrapped across the periodic box along the cluster's own
-  neighbour bonds, so a cluster that crosses the boundary is measured whole. A cluster that
-  wraps around the whole box (percolates, e.g. a stripe) has no finite radius; it is
-  flagged in ``percolating`` and left out of the mean cluster radius.
+  gyration of a cluster, ``R_g = sqrt(<|r_i - r_cm|^2>)`` over its cell centres (lengths in
+  units of sqrt(<A0>)), uses centres unwrapped across the periodic box along the cluster's
+  own neighbour bonds, so a cluster that crosses the boundary is measured whole. The
+  **cluster radius** is that of the equivalent disc, ``R = sqrt(2) R_g`` (a uniform disc of
+  radius R has ``R_g = R / sqrt(2)``): a compact cluster of n unit cells has
+  ``R ~ sqrt(n / pi)``, the scale of the paper's numbers (R_HLT = 7.2 +- 0.2 "close to ~8"
+  = sqrt(200/pi) for a 200-cell droplet). A single cell has ``R_g = R = 0`` and is not a
+  cluster: mean radii run over clusters of two or more cells. A cluster that wraps around
+  the whole box (percolates, e.g. a stripe) has no finite radius; it is flagged in
+  ``percolating`` and left out of the mean cluster radius.
 """
 
 from __future__ import annotations
@@ -95,6 +110,27 @@ def demixing_parameter(types, pairs, include=None) -> float:
     return float(dp[ok].mean()) if ok.any() else float("nan")
 
 
+def random_demixing(counts) -> float:
+    """Expected DP (eq. 3) of a random placement of ``counts[b]`` cells of each type ``b``
+    on a fixed tissue of ``N = sum(counts)`` cells (module doc):
+    ``2 sum_b N_b (N_b - 1) / (N (N - 1)) - 1``; ``-1/(N - 1)`` at 50:50. Exact on any
+    neighbour graph in which every cell has a neighbour; NaN below two cells."""
+    c = np.asarray(counts, dtype=np.float64).reshape(-1)
+    if c.size and (np.any(c < 0) or not np.all(np.isfinite(c))):
+        raise ValueError(f"counts: expected non-negative cell counts, got {counts!r}")
+    n = c.sum()
+    if n < 2:
+        return float("nan")
+    return float(2.0 * np.sum(c * (c - 1.0)) / (n * (n - 1.0)) - 1.0)
+
+
+def demixing_baseline(types) -> float:
+    """:func:`random_demixing` for the type counts of ``types`` (N,): the DP of the mixed
+    state of this tissue's N and composition."""
+    t, _, _ = _check(types, np.zeros((0, 2), dtype=np.int64))
+    return random_demixing(np.bincount(t) if t.size else [])
+
+
 def demixing_by_type(types, pairs, include=None, fractions=None) -> dict[int, float]:
     """Composition-corrected demixing parameter of each type ``b``:
 
@@ -128,23 +164,37 @@ def demixing_by_type(types, pairs, include=None, fractions=None) -> dict[int, fl
 class Clusters:
     """Same-type clusters of one configuration.
 
-    ``labels`` (N,) cluster id of each cell; ``types``, ``sizes``, ``radius`` (R_g, NaN for
-    a percolating cluster or without centres) and ``percolating`` per cluster, indexed by
+    ``labels`` (N,) cluster id of each cell; ``types``, ``sizes``, ``radius_gyration``
+    (R_g), ``radius`` (the equivalent-disc radius ``sqrt(2) R_g``; both NaN for a
+    percolating cluster or without centres) and ``percolating`` per cluster, indexed by
     cluster id. ``unwrapped`` (N, 2) cell centres unwrapped cluster by cluster (or None).
     """
 
     labels: np.ndarray
     types: np.ndarray
     sizes: np.ndarray
-    radius: np.ndarray
+    radius_gyration: np.ndarray
     percolating: np.ndarray
     unwrapped: np.ndarray | None = None
 
-    def mean_radius(self, cell_type: int, min_size: int = 2) -> float:
-        """Mean R_g over the non-percolating clusters of ``cell_type`` with at least
-        ``min_size`` cells (the paper's cluster radius R for the dispersed type)."""
+    @property
+    def radius(self) -> np.ndarray:
+        """Equivalent-disc radius ``R = sqrt(2) R_g`` of every cluster (module doc)."""
+        return np.sqrt(2.0) * self.radius_gyration
+
+    def mean_radius(self, cell_type: int, min_size: int = 2, *,
+                    gyration: bool = False) -> float:
+        """Mean cluster radius R (``gyration=True``: R_g) over the non-percolating clusters
+        of ``cell_type`` with at least ``min_size`` cells (the paper's R for the dispersed
+        type; single cells are not clusters)."""
         sel = (self.types == cell_type) & (self.sizes >= min_size) & ~self.percolating
-        return float(self.radius[sel].mean()) if sel.any() else float("nan")
+        r = self.radius_gyration if gyration else self.radius
+        return float(r[sel].mean()) if sel.any() else float("nan")
+
+    def wraps(self, cell_type: int) -> bool:
+        """Whether a cluster of ``cell_type`` winds around the periodic box (a stripe or a
+        spanning network rather than droplets)."""
+        return bool(np.any(self.percolating[self.types == cell_type]))
 
     def largest_fraction(self, cell_type: int) -> float:
         """Size of the largest cluster of ``cell_type`` over the number of such cells."""
@@ -200,10 +250,11 @@ def _unwrap_clusters(indptr, indices, centres, box, periodic, out, perc_cell):
 
 
 def find_clusters(types, pairs, centres=None, box=None) -> Clusters:
-    """Connected components of same-type neighbours, with their radii of gyration.
+    """Connected components of same-type neighbours, with their radii.
 
     ``centres`` (N, 2) enables radii; ``box=(Lx, Ly)`` makes the unwrapping periodic
-    (minimum-image bonds). ``R_g = sqrt(mean_i |r_i - r_cm|^2)``, single cells have 0.
+    (minimum-image bonds). ``R_g = sqrt(mean_i |r_i - r_cm|^2)`` and ``R = sqrt(2) R_g``;
+    single cells have 0.
     """
     t, p, _ = _check(types, pairs)
     n = t.size

@@ -1,28 +1,38 @@
 """Analysis of one tissue, of one HDF5 trajectory streamed frame by frame, and of ensembles.
 
-Per frame: DP (eq. 3), composition-corrected DP per type, same-type clusters (radius of
-gyration per type, largest-cluster fraction); over the last ``gr_fraction`` of the frames
-the frame-averaged ``g_ab(r)``; over all frames the MSD of the unwrapped cell centres.
-Only one frame's topology is in memory at a time; the unwrapped centres of all analysed
-frames are kept for the MSD (16 bytes x N cells x F frames: 64 MB for N = 400,
-F = 10,000).
+Per frame: DP (eq. 3) and its excess over the mixed state ``dp_excess = DP - dp_random``
+(:func:`vertexmix.analysis.mixing.random_demixing` for the run's N and composition),
+composition-corrected DP per type, same-type clusters (equivalent-disc radius
+``R = sqrt(2) R_g`` and radius of gyration per type, largest-cluster fraction, whether a
+cluster of the type wraps the box). The first ``t_eq`` of the trajectory is equilibration
+(Tables S1-S2: "the systems are equilibrated for time t_eq, and subsequently run"): the
+DP(t) and R(t) curves keep those frames, the plateau values (DP_f, R), ``g_ab(r)`` and the
+MSD with its D_eff fit use only the frames after it. Only one frame's topology is in memory
+at a time; the unwrapped centres of the equilibrated frames are kept for the MSD (16 bytes
+x N cells x F frames: 64 MB for N = 400, F = 10,000).
 
 The cluster radius ``R`` reported is that of the *dispersed* type, the one whose largest
 cluster holds the smaller fraction of its cells over the plateau (ties: type 1), as the
-mean radius of gyration over its clusters of two or more cells that do not wrap around the
-box (:mod:`vertexmix.analysis.mixing`).
+mean equivalent-disc radius over its clusters of two or more cells that do not wrap around
+the box (:mod:`vertexmix.analysis.mixing`). ``cluster_wraps`` is the fraction of plateau
+frames in which a cluster of the dispersed type wraps the box (a stripe or a spanning
+network, not a droplet).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
+from ..errors import ConfigError, TrajectoryError
 from ..geometry import cell_centroids
 from ..io import Trajectory
+from ..validate import check_memory, real_number
 from . import structure
 from .mixing import (
+    demixing_baseline,
     demixing_by_type,
     demixing_parameter,
     dispersed_type,
@@ -40,37 +50,57 @@ from .transport import (
 )
 
 TYPES = (0, 1)
-R_DEFINITION = ("mean radius of gyration of the clusters (>= 2 cells, not wrapping the box) "
-                "of the dispersed type")
+R_DEFINITION = ("mean equivalent-disc radius sqrt(2) R_g of the clusters (>= 2 cells, not "
+                "wrapping the box) of the dispersed type")
+T_EQ_TABLES = 1000.0
+"""Equilibration time of Tables S1 and S2 (tau), used when a trajectory stores none."""
+MAX_BINS = 1_000_000
+"""Most g(r) bins analyze accepts (bins of 5e-6 sqrt(<A0>) over half a 400-cell box)."""
 
 
 def frame_observables(tissue, centres=None) -> dict[str, np.ndarray | float]:
-    """DP, per-type corrected DP, per-type mean cluster radius and largest-cluster fraction
-    of one tissue (arrays are indexed by type 0, 1)."""
+    """DP, its mixed-state baseline and excess, per-type corrected DP, and per type the mean
+    cluster radius (equivalent disc and gyration), the largest-cluster fraction and whether
+    a cluster wraps the box (arrays are indexed by type 0, 1)."""
     c = cell_centroids(tissue) if centres is None else centres
     pairs = tissue.cell_neighbor_pairs()
     types = tissue.cell_types
     by_type = demixing_by_type(types, pairs)
     cl = find_clusters(types, pairs, c, tissue.box)
+    dp = demixing_parameter(types, pairs)
+    base = demixing_baseline(types)
     return {
-        "dp": demixing_parameter(types, pairs),
+        "dp": dp,
+        "dp_random": base,
+        "dp_excess": dp - base,
         "dp_by_type": np.array([by_type.get(b, np.nan) for b in TYPES]),
         "cluster_radius": np.array([cl.mean_radius(b) for b in TYPES]),
+        "cluster_radius_gyration": np.array([cl.mean_radius(b, gyration=True) for b in TYPES]),
         "largest_cluster_fraction": np.array([cl.largest_fraction(b) for b in TYPES]),
+        "cluster_wraps": np.array([float(cl.wraps(b)) for b in TYPES]),
     }
+
+
+PER_TYPE = ("dp_by_type", "cluster_radius", "cluster_radius_gyration",
+            "largest_cluster_fraction", "cluster_wraps")
+"""The per-frame (F, 2) series of :class:`TrajectoryAnalysis`, one column per type."""
 
 
 @dataclass
 class TrajectoryAnalysis:
-    """Everything measured on one trajectory (curves indexed by analysed frame)."""
+    """Everything measured on one trajectory (curves indexed by analysed frame; the
+    equilibrated frames are ``first_equilibrated`` onwards)."""
 
     path: str
     times: np.ndarray
     steps: np.ndarray
     dp: np.ndarray
     dp_by_type: np.ndarray  # (F, 2)
-    cluster_radius: np.ndarray  # (F, 2)
+    cluster_radius: np.ndarray  # (F, 2) equivalent-disc radius sqrt(2) R_g
+    cluster_radius_gyration: np.ndarray  # (F, 2)
     largest_cluster_fraction: np.ndarray  # (F, 2)
+    cluster_wraps: np.ndarray  # (F, 2) 1.0 where a cluster of the type wraps the box
+    dp_random: float
     gr: structure.PairCorrelation
     msd: MSD
     mu: float
@@ -79,8 +109,19 @@ class TrajectoryAnalysis:
     box: np.ndarray
     cell_types: np.ndarray
     plateau_fraction: float
+    t_eq: float = 0.0
+    t_eq_source: str = "argument"
+    first_equilibrated: int = 0
     fit_range: tuple[float, float] | None = None
     final_tissue: object = field(default=None, repr=False)
+
+    @property
+    def dp_excess(self) -> np.ndarray:
+        return self.dp - self.dp_random
+
+    def equilibrated(self, series: np.ndarray) -> np.ndarray:
+        """The rows of ``series`` after the equilibration time."""
+        return series[self.first_equilibrated:]
 
     def summary(self) -> dict:
         return summarize([self])
@@ -91,29 +132,88 @@ def plateau_rows(a: np.ndarray, fraction: float) -> np.ndarray:
     return a[n - max(1, int(round(fraction * n))):]
 
 
+def stored_t_eq(traj: Trajectory) -> float | None:
+    """``run.t_eq`` of the configuration stored in the trajectory, or None."""
+    value = traj.config.get("run", {}).get("t_eq") if isinstance(traj.config, dict) else None
+    return None if value is None else float(value)
+
+
+def resolve_t_eq(traj: Trajectory, t_eq: float | None) -> tuple[float, str]:
+    """The equilibration time to discard and where it came from: ``t_eq`` when given, else
+    the run's stored ``run.t_eq``, else the tables' 1000 tau."""
+    if t_eq is not None:
+        return real_number("t_eq", t_eq, lo=0.0), "argument"
+    stored = stored_t_eq(traj)
+    if stored is not None:
+        return stored, "run configuration (run.t_eq)"
+    return T_EQ_TABLES, "Tables S1-S2 (no run.t_eq stored in the run)"
+
+
+def gr_bins(r_max: float, bin_width: float) -> int:
+    """Number of g(r) bins of ``bin_width`` up to ``r_max``, refused above :data:`MAX_BINS`
+    (before anything is allocated)."""
+    real_number("bin_width", bin_width, lo=0.0, open_lo=True)
+    n = r_max / bin_width
+    if not n <= MAX_BINS:
+        raise ConfigError(f"bin_width: {bin_width:g} would need {n:.3g} bins up to r_max = "
+                          f"{r_max:g} (at most {MAX_BINS:,}); use a bin width of at least "
+                          f"{r_max / MAX_BINS:.3g}")
+    return max(1, int(round(n)))
+
+
+def analysis_bytes(n_cells: int, n_frames: int, n_equilibrated: int, n_bins: int) -> float:
+    """Peak memory (bytes) of :func:`analyze_trajectory`: the unwrapped centres (16 bytes
+    per cell and equilibrated frame), the MSD's FFT work arrays (256 cells at a time, a
+    transform of up to 4 F points), the neighbour pairs of g(r) (about 0.4 N^2 within half
+    the box) and the running g(r) sums (about 512 bytes per bin), plus 100 bytes per frame
+    of the per-frame series."""
+    f = float(n_equilibrated)
+    return (16.0 * n_cells * f + 3 * 16.0 * min(n_cells, 256) * 4 * f
+            + 16.0 * 0.4 * float(n_cells) ** 2 + 512.0 * n_bins + 100.0 * n_frames)
+
+
 def analyze_trajectory(path, *, every: int = 1, gr_fraction: float = 0.25,
                        plateau_fraction: float = 0.25, r_max: float | None = None,
-                       bin_width: float = 0.05, fit_range=None) -> TrajectoryAnalysis:
+                       bin_width: float = 0.05, fit_range=None,
+                       t_eq: float | None = None) -> TrajectoryAnalysis:
     """Stream the frames ``0, every, 2 every, ...`` of the trajectory at ``path``.
 
-    ``g(r)`` is averaged over the last ``gr_fraction`` of the analysed frames, on bins of
-    ``bin_width`` up to ``r_max`` (default half the shorter box side).
+    ``t_eq`` (tau; default the run's ``run.t_eq``, else :data:`T_EQ_TABLES`) is left out of
+    the plateaus, ``g(r)`` and the MSD (module doc). ``g(r)`` is averaged over the last
+    ``gr_fraction`` of the equilibrated frames, on bins of ``bin_width`` up to ``r_max``
+    (default half the shorter box side). Sizes are checked before anything is allocated.
     """
-    if int(every) < 1:
-        raise ValueError(f"every: must be a whole number >= 1, got {every!r}")
+    if isinstance(every, bool) or int(every) != every or int(every) < 1:
+        raise ConfigError(f"every: must be a whole number >= 1, got {every!r}")
     with Trajectory(path) as traj:
         idx = np.arange(0, len(traj), int(every))
         f, n = idx.size, traj.n_cells
         box = traj.box
-        r_max = 0.5 * float(box.min()) if r_max is None else float(r_max)
-        n_bins = max(1, int(round(r_max / bin_width)))
-        gr_start = f - max(1, int(round(gr_fraction * f)))
+        half = 0.5 * float(box.min())
+        r_max = half if r_max is None else real_number("r_max", r_max, lo=0.0, open_lo=True)
+        if r_max > half * (1 + 1e-12):
+            raise ConfigError(f"r_max: {r_max:g} exceeds half the box ({half:.6g}) of {path}")
+        n_bins = gr_bins(r_max, bin_width)
+        if f < 2:
+            raise TrajectoryError(f"{path}: {f} analysed frame(s); the analysis needs two")
+        t_eq, source = resolve_t_eq(traj, t_eq)
+        times, steps = traj.times[idx], traj.steps[idx]
+        first = int(np.searchsorted(times, times[0] + t_eq * (1 - 1e-12)))
+        n_eq = f - first
+        if n_eq < 2:
+            raise ConfigError(f"t_eq: {t_eq:g} tau ({source}) leaves {n_eq} frame(s) of "
+                              f"{path}, which lasts {times[-1] - times[0]:g} tau; the MSD "
+                              "needs two: give a smaller t_eq (--t-eq)")
+        check_memory("analyze", analysis_bytes(n, f, n_eq, n_bins),
+                     f"{n} cells x {n_eq} equilibrated frames, {n_bins:,} g(r) bins")
+        gr_start = first + n_eq - max(1, int(round(gr_fraction * n_eq)))
         dp = np.empty(f)
-        dp_t, radius, largest = (np.empty((f, 2)) for _ in range(3))
-        centres = np.empty((f, n, 2))
+        series = {name: np.empty((f, 2)) for name in PER_TYPE}
+        centres = np.empty((n_eq, n, 2))
         unwrap = Unwrapper(box)
-        grs = []
+        gr = None
         tissue = None
+        base = float("nan")
         for k, i in enumerate(idx):
             tissue = traj.tissue(int(i))
             if tissue.n_cells != traj.cell_types.size:
@@ -121,25 +221,51 @@ def analyze_trajectory(path, *, every: int = 1, gr_fraction: float = 0.25,
                                  f"has {traj.cell_types.size}")
             c = cell_centroids(tissue)
             obs = frame_observables(tissue, c)
-            dp[k] = obs["dp"]
-            dp_t[k], radius[k], largest[k] = (obs[name] for name in (
-                "dp_by_type", "cluster_radius", "largest_cluster_fraction"))
-            centres[k] = unwrap(c)
+            dp[k], base = obs["dp"], obs["dp_random"]
+            for name in PER_TYPE:
+                series[name][k] = obs[name]
+            if k >= first:
+                centres[k - first] = unwrap(c)
             if k >= gr_start:
-                grs.append(structure.pair_correlation(c, tissue.cell_types, r_max, n_bins,
-                                                      box=box))
-        times, steps = traj.times[idx], traj.steps[idx]
-        msd = (mean_squared_displacement(centres, times, traj.cell_types) if f >= 2 else
-               MSD(np.zeros(1), np.zeros(1), {0: np.zeros(1), 1: np.zeros(1)}, np.ones(1)))
+                frame_gr = structure.pair_correlation(c, tissue.cell_types, r_max, n_bins,
+                                                      box=box)
+                gr = frame_gr if gr is None else structure.average([gr, frame_gr])
+        msd = mean_squared_displacement(centres, times[first:], traj.cell_types)
         return TrajectoryAnalysis(
-            str(path), times, steps, dp, dp_t, radius, largest, structure.average(grs), msd,
+            str(path), times, steps, dp, series["dp_by_type"], series["cluster_radius"],
+            series["cluster_radius_gyration"], series["largest_cluster_fraction"],
+            series["cluster_wraps"], base, gr, msd,
             traj.integrator.mu, traj.integrator.temperature, n, box.copy(),
-            traj.cell_types.copy(), plateau_fraction,
+            traj.cell_types.copy(), plateau_fraction, t_eq, source, first,
             None if fit_range is None else tuple(fit_range), tissue)
 
 
 # ---------------------------------------------------------------------------- ensembles
+def check_paths(paths) -> None:
+    """Refuse the same trajectory given twice (it would be averaged as two runs)."""
+    seen: dict[str, str] = {}
+    for p in paths:
+        key = str(Path(p).resolve())
+        if key in seen:
+            raise ConfigError(f"{p}: given twice (as {seen[key]}); an ensemble averages "
+                              "distinct runs")
+        seen[key] = str(p)
+
+
+def _check_ensemble(runs: list[TrajectoryAnalysis]) -> None:
+    check_paths([r.path for r in runs])
+    first = runs[0]
+    for r in runs[1:]:
+        if r.n_cells != first.n_cells:
+            raise ConfigError(f"{r.path}: {r.n_cells} cells, but {first.path} has "
+                              f"{first.n_cells}; an ensemble averages runs of one N")
+        if r.t_eq != first.t_eq:
+            raise ConfigError(f"{r.path}: t_eq = {r.t_eq:g}, but {first.path} has "
+                              f"{first.t_eq:g}; give one --t-eq for the ensemble")
+
+
 def _common_length(runs: list[TrajectoryAnalysis]) -> int:
+    _check_ensemble(runs)
     n = min(r.times.size for r in runs)
     t0 = runs[0].times[:n]
     for r in runs[1:]:
@@ -162,23 +288,34 @@ def _nan(x) -> float | None:
 
 def ensemble_curves(runs: list[TrajectoryAnalysis]) -> dict[str, np.ndarray]:
     """Mean and standard error over runs of every time series, truncated to the frames
-    all runs share: keys ``time``, ``step``, ``dp``, ``dp_sem``, ``dp_type{b}``,
-    ``cluster_radius_type{b}``, ``largest_cluster_fraction_type{b}`` (each with
-    ``_sem``), and ``msd_t``, ``msd``, ``msd_sem``, ``msd_type{b}``."""
+    all runs share: keys ``time``, ``step``, ``dp``, ``dp_excess`` (each with ``_sem``),
+    ``{name}_type{b}`` (and ``_sem``) for ``dp`` (corrected per type), ``cluster_radius``,
+    ``cluster_radius_gyration``, ``largest_cluster_fraction`` and ``cluster_wraps``; and
+    ``msd_t``, ``msd``, ``msd_sem``, ``msd_type{b}`` over the equilibrated frames."""
     n = _common_length(runs)
     out: dict[str, np.ndarray] = {"time": runs[0].times[:n], "step": runs[0].steps[:n]}
     out["dp"], out["dp_sem"] = mean_sem([r.dp[:n] for r in runs])
-    for name in ("dp_by_type", "cluster_radius", "largest_cluster_fraction"):
+    out["dp_excess"], out["dp_excess_sem"] = mean_sem([r.dp_excess[:n] for r in runs])
+    for name in PER_TYPE:
         label = "dp" if name == "dp_by_type" else name
         for b in TYPES:
             m, s = mean_sem([getattr(r, name)[:n, b] for r in runs])
             out[f"{label}_type{b}"], out[f"{label}_type{b}_sem"] = m, s
-    out["msd_t"] = runs[0].msd.t[:n]
-    out["msd"], out["msd_sem"] = mean_sem([r.msd.msd[:n] for r in runs])
+    m = min(r.msd.t.size for r in runs)
+    out["msd_t"] = runs[0].msd.t[:m]
+    out["msd"], out["msd_sem"] = mean_sem([r.msd.msd[:m] for r in runs])
     for b in TYPES:
-        curves = [r.msd.by_type.get(b, np.full(n, np.nan))[:n] for r in runs]
+        curves = [r.msd.by_type.get(b, np.full(m, np.nan))[:m] for r in runs]
         out[f"msd_type{b}"], out[f"msd_type{b}_sem"] = mean_sem(curves)
     return out
+
+
+def _plateau_over_runs(runs, get, frac, one) -> tuple[float, float]:
+    """Plateau mean of ``get(run)`` (an equilibrated series) per run: mean over runs and
+    its standard error (block error of the one run's plateau, else over runs)."""
+    vals = [plateau(get(r), frac) for r in runs]
+    mean = _nanmean([v for v, _ in vals])
+    return mean, (vals[0][1] if one else float(mean_sem([v for v, _ in vals])[1]))
 
 
 def summarize(runs: list[TrajectoryAnalysis]) -> dict:
@@ -188,16 +325,18 @@ def summarize(runs: list[TrajectoryAnalysis]) -> dict:
     curves = ensemble_curves(runs)
     frac = runs[0].plateau_fraction
     one = len(runs) == 1
-    dpf = [plateau(r.dp, frac) for r in runs]
-    dp_final = float(np.mean([v for v, _ in dpf]))
-    dp_final_sem = dpf[0][1] if one else float(mean_sem([v for v, _ in dpf])[1])
+    dp_final, dp_final_sem = _plateau_over_runs(runs, lambda r: r.equilibrated(r.dp), frac, one)
+    dp_random = _nanmean([r.dp_random for r in runs])
     # the dispersed type from the pooled plateau of the largest-cluster fractions
-    f0, f1 = (_nanmean([_nanmean(plateau_rows(r.largest_cluster_fraction, frac)[:, b])
-                        for r in runs]) for b in TYPES)
+    f0, f1 = (_nanmean([_nanmean(plateau_rows(r.equilibrated(r.largest_cluster_fraction),
+                                              frac)[:, b]) for r in runs]) for b in TYPES)
     disp = dispersed_type({0: f0, 1: f1})
-    radii = [plateau(r.cluster_radius[:, disp], frac) for r in runs]
-    cluster_radius = _nanmean([v for v, _ in radii])
-    cluster_radius_sem = radii[0][1] if one else float(mean_sem([v for v, _ in radii])[1])
+    radius, radius_sem = _plateau_over_runs(
+        runs, lambda r: r.equilibrated(r.cluster_radius)[:, disp], frac, one)
+    rg, rg_sem = _plateau_over_runs(
+        runs, lambda r: r.equilibrated(r.cluster_radius_gyration)[:, disp], frac, one)
+    wraps = _nanmean([np.mean(plateau_rows(r.equilibrated(r.cluster_wraps), frac)[:, disp])
+                      for r in runs])
     gr = structure.average([r.gr for r in runs])
     err = gr.g_err
     xi_by_pair = {f"{a}{b}": _nan(structure.decay_length(gr.r, gr.g[(a, b)], sigma=err[(a, b)]))
@@ -218,24 +357,36 @@ def summarize(runs: list[TrajectoryAnalysis]) -> dict:
             fb = fit_diffusion(r.msd.t, m, (fit.t_min, fit.t_max))
             d_eff_type[b].append(transport_coefficients(fb.d_s, r.mu, r.temperature)["d_eff"])
     d_s_mean = _nanmean(d_s)
+    first = runs[0]
     return {
         "n_runs": len(runs),
         "files": [r.path for r in runs],
-        "n_cells": runs[0].n_cells,
+        "n_cells": first.n_cells,
         "n_frames": int(curves["time"].size),
         "time_final": float(curves["time"][-1]),
-        "temperature": runs[0].temperature,
-        "mu": runs[0].mu,
+        "temperature": first.temperature,
+        "mu": first.mu,
+        "t_eq": first.t_eq,
+        "t_eq_source": first.t_eq_source,
+        "n_frames_discarded": first.first_equilibrated,
+        "discarded": (f"t < {first.times[0] + first.t_eq:g} tau ({first.first_equilibrated} "
+                      "frames) left out of DP_f, R, g(r), MSD and D_eff"),
         "plateau_fraction": frac,
         "dp_final": _nan(dp_final),
         "dp_final_sem": _nan(dp_final_sem),
-        "dp_by_type_final": {str(b): _nan(plateau(curves[f"dp_type{b}"], frac)[0])
-                             for b in TYPES},
+        "dp_random": _nan(dp_random),
+        "dp_excess": _nan(dp_final - dp_random),
+        "dp_excess_sem": _nan(dp_final_sem),
+        "dp_by_type_final": {str(b): _nan(plateau(curves[f"dp_type{b}"][first.first_equilibrated:],
+                                                  frac)[0]) for b in TYPES},
         "t_half": _nan(half_time(curves["time"], curves["dp"], dp_final)),
-        "cluster_radius": _nan(cluster_radius),
-        "cluster_radius_sem": _nan(cluster_radius_sem),
+        "cluster_radius": _nan(radius),
+        "cluster_radius_sem": _nan(radius_sem),
+        "cluster_radius_gyration": _nan(rg),
+        "cluster_radius_gyration_sem": _nan(rg_sem),
         "cluster_radius_type": disp,
         "cluster_radius_definition": R_DEFINITION,
+        "cluster_wraps": _nan(wraps),
         "largest_cluster_fraction_final": {"0": _nan(f0), "1": _nan(f1)},
         "xi": xi_by_pair[f"{disp}{disp}"],
         "xi_pair": f"{disp}{disp}",

@@ -1,12 +1,15 @@
 """``vertexmix analyze TRAJ.h5 [TRAJ2.h5 ...] --out DIR [--json]``: demixing and transport.
 
 Streams every trajectory frame by frame and writes to ``DIR`` (each file atomically):
-``timeseries.csv`` (DP, per-type DP, cluster radii, largest-cluster fractions vs time,
-mean +- standard error over the runs), ``msd.csv``, ``gr.csv``, ``summary.json`` (keys in
-docs/cli.md) and the plots ``dp.png`` (DP vs log time), ``cluster_radius.png``,
-``gr.png`` (with the exponential envelope), ``msd.png`` (log-log, diffusive fit) and
-``snapshot.png`` (last frame of the first run). Several trajectories are an ensemble:
-they must be sampled at the same times (the common prefix of frames is used).
+``timeseries.csv`` (DP, its mixed-state baseline and excess, per-type DP, cluster radii,
+largest-cluster fractions and wrapping vs time, mean +- standard error over the runs),
+``msd.csv``, ``gr.csv``, ``summary.json`` (keys in docs/analysis.md) and the plots
+``dp.png`` (DP vs log time), ``cluster_radius.png``, ``gr.png`` (with the exponential
+envelope), ``msd.png`` (log-log, diffusive fit) and ``snapshot.png`` (last frame of the
+first run). Several trajectories are an ensemble of distinct runs of one N: they must be
+sampled at the same times (the common prefix of frames is used). The first ``--t-eq`` of
+every run (default: the run's ``run.t_eq``, else 1000 tau as Tables S1-S2) is left out of
+DP_f, R, g(r), the MSD and D_eff.
 """
 
 from __future__ import annotations
@@ -15,26 +18,39 @@ import io
 import json
 from pathlib import Path
 
+import numpy as np
+
 from .common import add_json_flag, emit
 
 
 def register(sub) -> None:
+    from ..validate import argtype, real_number, whole_number
+
     p = sub.add_parser("analyze", help="DP, clusters, g(r), MSD and D_eff of trajectories",
                        description=__doc__.split("\n\n")[0])
     p.add_argument("trajectories", nargs="+", metavar="TRAJ.h5", help="trajectory file(s)")
     p.add_argument("--out", required=True, metavar="DIR", help="output folder")
-    p.add_argument("--every", type=int, default=1, metavar="K",
-                   help="analyse every K-th frame (default 1)")
-    p.add_argument("--plateau-fraction", type=float, default=0.25, metavar="F",
-                   help="last fraction of the frames taken as the plateau (DP_f, R, g(r); "
-                        "default 0.25)")
-    p.add_argument("--r-max", type=float, default=None, metavar="R",
-                   help="largest r of g(r) (default half the box)")
-    p.add_argument("--bin-width", type=float, default=0.05, metavar="DR",
-                   help="bin width of g(r) (default 0.05)")
-    p.add_argument("--fit-range", type=float, nargs=2, default=None, metavar=("T0", "T1"),
+    p.add_argument("--every", type=argtype(whole_number, "--every", lo=1), default=1,
+                   metavar="K", help="analyse every K-th frame (default 1)")
+    p.add_argument("--plateau-fraction", type=argtype(real_number, "--plateau-fraction",
+                                                       lo=0.0, hi=1.0, open_lo=True),
+                   default=0.25, metavar="F",
+                   help="last fraction of the equilibrated frames taken as the plateau "
+                        "(DP_f, R, g(r); default 0.25)")
+    p.add_argument("--t-eq", type=argtype(real_number, "--t-eq", lo=0.0), default=None,
+                   metavar="T", help="equilibration time (tau) left out of the plateau, "
+                                     "g(r), MSD and D_eff (default: the run's run.t_eq, "
+                                     "else 1000 as Tables S1-S2)")
+    p.add_argument("--r-max", type=argtype(real_number, "--r-max", lo=0.0, open_lo=True),
+                   default=None, metavar="R", help="largest r of g(r) (default half the box)")
+    p.add_argument("--bin-width", type=argtype(real_number, "--bin-width", lo=0.0,
+                                               open_lo=True),
+                   default=0.05, metavar="DR",
+                   help="bin width of g(r) (default 0.05; at most 10^6 bins)")
+    p.add_argument("--fit-range", type=argtype(real_number, "--fit-range", lo=0.0),
+                   nargs=2, default=None, metavar=("T0", "T1"),
                    help="lag-time window of the diffusive MSD fit (default 0.1 to 0.5 of "
-                        "the run)")
+                        "the equilibrated part of the run)")
     p.add_argument("--no-plots", action="store_true", help="write tables only")
     add_json_flag(p)
     p.set_defaults(func=main)
@@ -52,24 +68,44 @@ def _csv(columns: dict) -> str:
 
 def main(args) -> int:
     from ..analysis import structure
-    from ..analysis.trajectory import analyze_trajectory, ensemble_curves, summarize
+    from ..analysis.trajectory import (
+        analyze_trajectory,
+        check_paths,
+        ensemble_curves,
+        gr_bins,
+        summarize,
+    )
     from ..analysis.transport import fit_diffusion
     from ..atomic import write_text
+    from ..errors import ConfigError
+    from ..io import Trajectory
 
-    if not 0 < args.plateau_fraction <= 1:
-        raise ValueError(f"--plateau-fraction: must lie in (0, 1], got {args.plateau_fraction}")
-    if args.bin_width <= 0:
-        raise ValueError(f"--bin-width: must be positive, got {args.bin_width}")
+    check_paths(args.trajectories)
+    if args.fit_range is not None and not args.fit_range[0] < args.fit_range[1]:
+        raise ConfigError(f"--fit-range: T0 must be below T1, got {args.fit_range}")
+    cells = {}
+    for path in args.trajectories:  # refuse mixed ensembles and bins before any work
+        with Trajectory(path) as traj:
+            cells[path] = traj.n_cells
+            gr_bins(0.5 * float(traj.box.min()) if args.r_max is None else args.r_max,
+                    args.bin_width)
+    if len(set(cells.values())) > 1:
+        listing = ", ".join(f"{p}: {n}" for p, n in cells.items())
+        raise ConfigError(f"analyze: an ensemble averages runs of one N; got {listing}")
     runs = [analyze_trajectory(p, every=args.every, gr_fraction=args.plateau_fraction,
                                plateau_fraction=args.plateau_fraction, r_max=args.r_max,
-                               bin_width=args.bin_width, fit_range=args.fit_range)
+                               bin_width=args.bin_width, fit_range=args.fit_range,
+                               t_eq=args.t_eq)
             for p in args.trajectories]
     summary = summarize(runs)
     curves = ensemble_curves(runs)
+    curves["dp_random"] = np.full(curves["time"].size, summary["dp_random"]
+                                  if summary["dp_random"] is not None else np.nan)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    ts_keys = ["time", "step", "dp", "dp_sem"] + [
-        f"{name}_type{b}{sem}" for name in ("dp", "cluster_radius", "largest_cluster_fraction")
+    ts_keys = ["time", "step", "dp", "dp_sem", "dp_random", "dp_excess", "dp_excess_sem"] + [
+        f"{name}_type{b}{sem}" for name in ("dp", "cluster_radius", "cluster_radius_gyration",
+                                            "largest_cluster_fraction", "cluster_wraps")
         for b in (0, 1) for sem in ("", "_sem")]
     write_text(out / "timeseries.csv", _csv({k: curves[k] for k in ts_keys}))
     msd_keys = ["msd", "msd_sem", "msd_type0", "msd_type0_sem", "msd_type1", "msd_type1_sem"]
@@ -106,8 +142,9 @@ def _plots(out: Path, runs, curves, gr, summary, fit_diffusion) -> list[str]:
         written.append(name)
 
     n = summary["n_runs"]
-    save(pa.plot_dp(curves, dp_final=summary["dp_final"], t_half=summary["t_half"], n_runs=n),
-         "dp.png")
+    save(pa.plot_dp(curves, dp_final=summary["dp_final"], t_half=summary["t_half"], n_runs=n,
+                    dp_random=summary["dp_random"],
+                    t_eq=runs[0].times[0] + summary["t_eq"]), "dp.png")
     save(pa.plot_cluster_radius(curves, dispersed=summary["cluster_radius_type"]),
          "cluster_radius.png")
     d = summary["cluster_radius_type"]
