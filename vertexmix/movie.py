@@ -1,0 +1,169 @@
+"""Movies of trajectories: cells coloured by type or by a per-cell quantity, one video frame
+per trajectory frame, with the simulated time on each.
+
+Colourings (``color_by``):
+
+* ``type``: the type colours of :mod:`vertexmix.plot` (type 0 yellow, type 1 blue);
+* ``q``: shape index ``q_c = P_c / sqrt(A_c)`` (viridis);
+* ``area``: cell area ``A_c`` in units of <A0> (viridis);
+* ``local_dp``: ``DP_c = 2 (N_s/N_t - 1/2)`` (paper eq. 3 before the average; coolwarm,
+  fixed range [-1, 1]).
+
+For ``q`` and ``area`` the colour range is fixed over the whole movie, so a colour means
+the same number in every frame: by default the 1st to 99th percentile of the values over
+all selected frames (one extra pass over them), or ``value_range``. Frames are drawn by
+:func:`vertexmix.plot.plot_tissue` on a figure of fixed size (width and height multiples
+of 16 pixels, as H.264 wants), rendered to RGB and written through imageio: ``.gif``
+with its Pillow plugin (no ffmpeg needed), ``.mp4`` with imageio-ffmpeg's ffmpeg binary
+(H.264, ``yuv420p``, so any player opens it). The file is written atomically.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from pathlib import Path
+
+import numpy as np
+
+from .errors import ConfigError
+
+COLOR_BY = ("type", "q", "area", "local_dp")
+CMAPS = {"q": "viridis", "area": "viridis", "local_dp": "coolwarm"}
+LABELS = {"q": "shape index q = P / sqrt(A)", "area": "cell area A (<A0>)",
+          "local_dp": "local DP_c = 2 (N_s/N_t - 1/2)"}
+SUFFIXES = (".gif", ".mp4")
+
+
+def cell_values(tissue, color_by: str) -> np.ndarray | None:
+    """The per-cell quantity ``color_by`` of ``tissue`` (None for ``type``)."""
+    from .analysis.mixing import local_demixing
+    from .geometry import cell_areas_perimeters
+
+    if color_by == "type":
+        return None
+    if color_by == "local_dp":
+        return local_demixing(tissue.cell_types, tissue.cell_neighbor_pairs())
+    areas, perims = cell_areas_perimeters(tissue)
+    return areas if color_by == "area" else perims / np.sqrt(areas)
+
+
+def colour_range(traj, chosen, color_by: str) -> tuple[float, float] | None:
+    """The fixed colour range of the movie (module doc); None for ``type``."""
+    if color_by == "type":
+        return None
+    if color_by == "local_dp":
+        return (-1.0, 1.0)
+    values = np.concatenate([cell_values(traj.tissue(i), color_by) for i in chosen])
+    lo, hi = np.percentile(values[np.isfinite(values)], [1, 99])
+    return (float(lo), float(hi) if hi > lo else float(lo) + 1e-9)
+
+
+def frame_size(box, width: int) -> tuple[int, int]:
+    """Pixel size ``(width, height)`` of the video, both rounded up to multiples of 16."""
+    def up(x: float) -> int:
+        return int(16 * np.ceil(x / 16))
+
+    w = up(width)
+    return w, up(0.86 * w * box[1] / box[0])
+
+
+def render_frames(traj, chosen, color_by: str, value_range, size: tuple[int, int]
+                  ) -> Iterator[np.ndarray]:
+    """Yield one (H, W, 3) uint8 image per frame index in ``chosen``."""
+    import matplotlib.pyplot as plt
+
+    from .plot import plot_tissue
+
+    w, h = size
+    fig = plt.figure(figsize=(w / 100, h / 100), dpi=100)
+    try:
+        for i in chosen:
+            fig.clf()
+            ax = fig.add_axes((0.1, 0.1, 0.8, 0.82))
+            tissue = traj.tissue(i)
+            values = cell_values(tissue, color_by)
+            title = f"t = {traj.times[i]:.6g}   (step {int(traj.steps[i])})"
+            plot_tissue(tissue, ax, values=values, cmap=CMAPS.get(color_by, "viridis"),
+                        title=title, legend=True)
+            if values is not None:
+                ax.collections[0].set_clim(*value_range)
+                fig.axes[-1].set_ylabel(LABELS[color_by], fontsize=8)
+            fig.canvas.draw()
+            yield np.asarray(fig.canvas.buffer_rgba())[..., :3].copy()
+    finally:
+        plt.close(fig)
+
+
+def _writer(tmp: Path, suffix: str, fps: float):
+    from .export import require
+
+    if suffix == ".gif":
+        iio = require("imageio.v3", extra="movie")
+        handle = iio.imopen(tmp, "w", extension=".gif", plugin="pillow")
+        return handle, lambda img: handle.write(img, duration=1000.0 / fps, loop=0)
+    ffmpeg = require("imageio_ffmpeg", extra="movie")
+
+    class _Mp4:
+        """imageio-ffmpeg's frame writer (its ``-f mp4``: the temporary name has no suffix)."""
+
+        def __init__(self) -> None:
+            self.gen = None
+
+        def put(self, img: np.ndarray) -> None:
+            if self.gen is None:
+                self.gen = ffmpeg.write_frames(
+                    str(tmp), (img.shape[1], img.shape[0]), fps=fps, codec="libx264",
+                    pix_fmt_out="yuv420p", macro_block_size=16, output_params=["-f", "mp4"])
+                self.gen.send(None)
+            self.gen.send(np.ascontiguousarray(img))
+
+        def close(self) -> None:
+            if self.gen is not None:
+                self.gen.close()
+
+    handle = _Mp4()
+    return handle, handle.put
+
+
+def write_movie(traj, out, *, color_by: str = "type", frames: str | None = None,
+                fps: float = 10.0, width: int = 720, value_range=None,
+                progress: bool = False) -> dict:
+    """Write the movie of ``traj`` (a :class:`~vertexmix.io.Trajectory` or a path) to
+    ``out`` (``.gif`` or ``.mp4``); returns what was written (keys in docs/export.md)."""
+    from .atomic import atomic_path
+    from .experiment.nuclei import Progress
+    from .export.frames import frame_indices, opened
+
+    out = Path(out)
+    suffix = out.suffix.lower()
+    if suffix not in SUFFIXES:
+        raise ConfigError(f"--out: a movie is .gif or .mp4, got {out.name!r}")
+    if color_by not in COLOR_BY:
+        raise ConfigError(f"--color-by: expected one of {', '.join(COLOR_BY)}, got {color_by!r}")
+    if not fps > 0:
+        raise ConfigError(f"--fps: must be positive, got {fps}")
+    if width < 64:
+        raise ConfigError(f"--width: at least 64 pixels, got {width}")
+    if value_range is not None and not value_range[1] > value_range[0]:
+        raise ConfigError(f"--range: expected LO < HI, got {value_range}")
+    with opened(traj) as tr:
+        chosen = frame_indices(len(tr), frames)
+        crange = (tuple(map(float, value_range)) if value_range is not None and
+                  color_by != "type" else colour_range(tr, chosen, color_by))
+        size = frame_size(tr.box, width)
+        bar = Progress(len(chosen), enabled=progress)
+        with atomic_path(out) as tmp:
+            handle, put = _writer(tmp, suffix, fps)
+            try:
+                for done, img in enumerate(render_frames(tr, chosen, color_by, crange, size),
+                                           start=1):
+                    put(img)
+                    bar.update(done)
+            finally:
+                handle.close()
+        bar.close()
+        t0, t1 = float(tr.times[chosen[0]]), float(tr.times[chosen[-1]])
+    return {"out": str(out), "format": suffix[1:], "n_frames": len(chosen),
+            "frames": [chosen.start, chosen.stop, chosen.step], "fps": fps,
+            "width": size[0], "height": size[1], "color_by": color_by,
+            "range": list(crange) if crange else None, "time_first": t0, "time_last": t1}
