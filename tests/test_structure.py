@@ -102,6 +102,12 @@ def test_decay_length_of_damped_oscillation():
     # noise below 2 sigma is left out; a flat g has no decay length
     noisy = g + np.random.default_rng(0).normal(0, 0.01, r.size)
     assert decay_length(r, noisy, sigma=0.01) == pytest.approx(xi, rel=0.1)
+    # the error of xi follows the scatter of the envelope: 0 for an exact exponential,
+    # and the noisy estimate lies within a few of its standard errors of the truth
+    assert fit.xi_se < 0.05 * xi
+    rough = fit_envelope(r, 1 + (g - 1) * np.exp(np.random.default_rng(1).normal(0, 0.3,
+                                                                                 r.size)))
+    assert rough.xi_se > 10 * fit.xi_se and abs(rough.xi - xi) < 4 * rough.xi_se
     assert np.isnan(decay_length(r, np.ones_like(r)))
 
 

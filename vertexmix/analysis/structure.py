@@ -196,12 +196,15 @@ def average(results: Iterable[PairCorrelation]) -> PairCorrelation:
 @dataclass
 class EnvelopeFit:
     """Exponential fit ``|g - 1| ~ amplitude * exp(-r / xi)`` of the envelope of ``|g - 1|``
-    through the points ``(r_env, h_env)`` (window maxima) that were used."""
+    through the points ``(r_env, h_env)`` (window maxima) that were used. ``xi_se`` is
+    the standard error of ``xi`` from the scatter of ``ln h`` about the fitted line
+    (``se(xi) = se(slope) / slope^2``; NaN with fewer than four points)."""
 
     xi: float
     amplitude: float
     r_env: np.ndarray
     h_env: np.ndarray
+    xi_se: float = float("nan")
 
     def __call__(self, r) -> np.ndarray:
         return self.amplitude * np.exp(-np.asarray(r) / self.xi)
@@ -254,10 +257,16 @@ def fit_envelope(r, g, sigma=None, *, width: float | None = None,
     e_env = np.asarray(e_env)
     # ln h has the standard error sigma / h: weight the fit by h / sigma when known
     wt = h_env / e_env if np.all(e_env > 0) else None
-    slope, intercept = np.polyfit(r_env, np.log(h_env), 1, w=wt)
+    if r_env.size >= 4:
+        (slope, intercept), cov = np.polyfit(r_env, np.log(h_env), 1, w=wt, cov=True)
+        slope_se = float(np.sqrt(cov[0, 0]))
+    else:
+        slope, intercept = np.polyfit(r_env, np.log(h_env), 1, w=wt)
+        slope_se = float("nan")
     if not slope < 0:
         return EnvelopeFit(float("nan"), float("nan"), r_env, h_env)
-    return EnvelopeFit(float(-1.0 / slope), float(np.exp(intercept)), r_env, h_env)
+    return EnvelopeFit(float(-1.0 / slope), float(np.exp(intercept)), r_env, h_env,
+                       slope_se / slope**2)
 
 
 def decay_length(r, g, **kwargs) -> float:
