@@ -5,11 +5,12 @@ Streams every trajectory frame by frame and writes to ``DIR`` (each file atomica
 largest-cluster fractions and wrapping vs time, mean +- standard error over the runs),
 ``msd.csv``, ``gr.csv``, ``summary.json`` (keys in docs/analysis.md) and the plots
 ``dp.png`` (DP vs log time), ``cluster_radius.png``, ``gr.png`` (with the exponential
-envelope), ``msd.png`` (log-log, diffusive fit) and ``snapshot.png`` (last frame of the
-first run). Several trajectories are an ensemble of distinct runs of one N: they must be
-sampled at the same times (the common prefix of frames is used). The first ``--t-eq`` of
-every run (default: the run's ``run.t_eq``, else 1000 tau as Tables S1-S2) is left out of
-DP_f, R, g(r), the MSD and D_eff.
+envelope), ``msd.png`` (log-log, diffusive fit), ``snapshot.png`` (last frame of the
+first run) and ``energy.png``, ``t1_count.png``, ``shape_index.png`` (against time,
+:mod:`vertexmix.plot_timeseries`). Several trajectories are an ensemble of distinct runs
+of one N: they must be sampled at the same times (the common prefix of frames is used).
+The first ``--t-eq`` of every run (default: the run's ``run.t_eq``, else 1000 tau as
+Tables S1-S2) is left out of DP_f, R, g(r), the MSD and D_eff.
 """
 
 from __future__ import annotations
@@ -120,7 +121,10 @@ def main(args) -> int:
     write_text(out / "gr.csv", _csv(gcols))
     files = ["timeseries.csv", "msd.csv", "gr.csv", "summary.json"]
     if not args.no_plots:
+        from ..plot_timeseries import timeseries_plots
+
         files += _plots(out, runs, curves, gr, summary, fit_diffusion)
+        files += timeseries_plots(args.trajectories, out, every=args.every)
     summary["outputs"] = files
     write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
     emit(summary, args.json, title=f"analysis of {len(runs)} trajectory(ies) -> {out}")
