@@ -15,6 +15,7 @@ from scipy.spatial import Delaunay
 
 from .errors import ConfigError, TopologyError
 from .tissue import MAX_SIDES, Tissue
+from .validate import check_memory, whole_number
 
 
 def _periodic_voronoi(points: np.ndarray, box: np.ndarray) -> Tissue:
@@ -154,7 +155,7 @@ def random_tissue(n_cells: int, seed: int | None = None, *, lloyd_steps: int = 2
     dt = 0.01 invert a cell within a few steps in about one N = 1600 tiling in four;
     after one or two Lloyd steps no failure was seen.
     """
-    n = _check_cells(n_cells)
+    n = check_cells(n_cells)
     rng = np.random.default_rng(seed)
     side = np.sqrt(n)
     b = np.array([side, side] if box is None else box, dtype=np.float64)
@@ -188,12 +189,20 @@ def hexagonal_tissue(nx: int, ny: int, *, jitter: float = 0.0, seed: int | None 
     return spatially_sorted(_periodic_voronoi(pts, box))
 
 
-def _check_cells(n_cells) -> int:
-    if isinstance(n_cells, bool) or not isinstance(n_cells, (int, np.integer)):
-        raise ConfigError(f"cells: expected a whole number, got {n_cells!r}")
-    if n_cells < 3:
-        raise ConfigError(f"cells: need at least 3 cells, got {n_cells}")
-    return int(n_cells)
+BUILD_BYTES_PER_CELL = 4096
+"""Peak memory of building and running a random tissue, per cell: about 2 kB measured
+(N = 2,000 to 20,000: the Delaunay triangulation of the points and their periodic images
+dominates), doubled for safety."""
+MAX_CELLS = 2**30
+"""Vertex ids are int32 and a tissue has 2 N vertices."""
+
+
+def check_cells(n_cells) -> int:
+    """A number of cells: a whole number in [3, MAX_CELLS] whose tissue fits in memory."""
+    n = whole_number("cells", n_cells, lo=3, hi=MAX_CELLS)
+    check_memory("cells", n * BUILD_BYTES_PER_CELL, f"{n:,} cells at about "
+                 f"{BUILD_BYTES_PER_CELL} bytes each")
+    return n
 
 
 TYPE_SCHEMES = ("random", "sorted", "all0")

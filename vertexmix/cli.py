@@ -3,8 +3,17 @@
 Each subcommand lives in ``vertexmix/commands/<name>.py`` and provides
 ``register(subparsers)``, which adds its parser and sets ``func(args) -> int``. Modules are
 imported when the command line is parsed; each command imports heavy dependencies lazily.
-Every error a user can cause is reported as one line ``vertexmix: error: ...`` with exit
-status 2.
+
+One way to fail (docs/cli.md, "Guarantees"):
+
+* every error a user can cause is a :class:`VertexmixError`, which names the field or
+  file; it is reported as one line ``vertexmix: error: ...`` with exit status 2 (a usage
+  error of the parser too);
+* an ``OSError`` from the environment (a full disk, a permission, a missing file the
+  library did not anticipate) is one line naming the file, exit status 2;
+* any other exception is a bug in vertexmix: its traceback is shown with a request to
+  report it, exit status 3;
+* ``vertexmix --debug COMMAND ...`` shows the traceback of every error.
 """
 
 from __future__ import annotations
@@ -12,6 +21,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import sys
+import traceback
 
 from . import __version__
 from .errors import VertexmixError
@@ -34,6 +44,8 @@ def build_parser() -> argparse.ArgumentParser:
         description="Vertex-model simulations and analysis of two-cell-type tissues.",
     )
     parser.add_argument("--version", action="version", version=f"vertexmix {__version__}")
+    parser.add_argument("--debug", action="store_true",
+                        help="show the traceback of every error (for bug reports)")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name in COMMANDS:
         try:
@@ -46,6 +58,12 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _environment_error(exc: OSError) -> str:
+    """One line for an OSError that escaped the library: the file and the reason."""
+    name = f"{exc.filename}: " if getattr(exc, "filename", None) else ""
+    return f"{name}{exc.strerror or exc}"
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
@@ -54,13 +72,25 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     try:
         return int(args.func(args) or 0)
-    except (VertexmixError, ValueError, OSError, KeyError) as exc:
-        msg = str(exc) if not isinstance(exc, KeyError) else f"missing {exc}"
-        print(f"vertexmix: error: {msg}", file=sys.stderr)
-        return 2
     except KeyboardInterrupt:
         print("vertexmix: interrupted", file=sys.stderr)
         return 130
+    except VertexmixError as exc:
+        if args.debug:
+            traceback.print_exc()
+        print(f"vertexmix: error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:
+        if args.debug:
+            traceback.print_exc()
+        print(f"vertexmix: error: {_environment_error(exc)}", file=sys.stderr)
+        return 2
+    except Exception:  # noqa: BLE001 - a bug: show everything
+        traceback.print_exc()
+        print(f"vertexmix: internal error (a bug in vertexmix {__version__}, not in your "
+              f"input): please report it to the maintainers with the traceback above and "
+              f"the command line", file=sys.stderr)
+        return 3
 
 
 if __name__ == "__main__":

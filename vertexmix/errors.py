@@ -19,3 +19,16 @@ class SimulationError(VertexmixError, RuntimeError):
 
 class TrajectoryError(VertexmixError, OSError):
     """A trajectory or checkpoint file is missing, truncated or of the wrong schema."""
+
+
+class ClaimError(VertexmixError, RuntimeError):
+    """An output folder is in use by another live process (see :mod:`vertexmix.claim`)."""
+
+
+class OutputError(VertexmixError, OSError):
+    """An output file cannot be written (disk full, quota, permissions); names the file.
+    Everything written before it is intact."""
+
+
+class FrameError(TrajectoryError, IndexError):
+    """A frame index beyond the trajectory's frames; the message gives the valid range."""

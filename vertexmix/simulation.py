@@ -16,6 +16,7 @@ same positions bit for bit.
 
 from __future__ import annotations
 
+import math
 import sys
 import time
 from dataclasses import dataclass, field
@@ -92,12 +93,9 @@ class Simulation:
         self.step += int(done)
         self.t1_count += int(t1)
         if bad >= 0:
-            raise SimulationError(
-                f"after step {self.step}: cell {bad} inverted or its area became NaN; the run is "
-                f"numerically unstable. Likely cause: dt = {g.dt} is too large for "
-                f"Ka = {self.model.ka} (explicit Euler with Ka = 100 is unstable above "
-                f"dt of about 0.002); lower dt."
-            )
+            raise SimulationError(f"after step {self.step}: cell {bad} inverted or its area "
+                                  f"became NaN; the run is numerically unstable. "
+                                  f"{instability_cause(self.model, g)}")
 
     def run(self, steps: int, *, progress: bool = False) -> None:
         """Advance ``steps`` steps, calling the operations on their triggers (module doc)."""
@@ -138,6 +136,36 @@ class Simulation:
             "t1_count": self.t1_count,
             "steps_per_second": self.steps_per_second,
         }
+
+
+STIFF_LIMIT = 0.2
+"""Explicit Euler on the area term is stable for ``mu Ka dt`` below about 0.2 (with
+Ka = 100 it fails above dt of about 0.002)."""
+
+
+def instability_cause(model: VertexModel, g: Brownian) -> str:
+    """One sentence naming the parameter that most likely made a run unstable, with the
+    values of dt, T, Ka, Kp, mu and l_c. Two ways fail:
+
+    * a stiff step: ``mu max(Ka, Kp) dt`` above :data:`STIFF_LIMIT` (overshoot);
+    * a noisy step: the thermal displacement ``sqrt(2 mu T dt)`` per step is not small
+      against the T1 length ``l_c`` (an edge crosses zero between two T1 checks and
+      inverts a cell), or ``l_c`` is so long (> 0.3, half an edge of a unit hexagon) that
+      T1s make cells too small to stay convex.
+    """
+    stiff = g.mu * max(model.ka, model.kp) * g.dt / STIFF_LIMIT
+    kick = math.sqrt(2.0 * g.mu * g.temperature * g.dt)
+    noisy = kick / max(g.l_c, 1e-12) / 0.5
+    long_lc = g.l_c / 0.3
+    values = (f"(dt = {g.dt:g}, T = {g.temperature:g}, Ka = {model.ka:g}, Kp = {model.kp:g},"
+              f" mu = {g.mu:g}, l_c = {g.l_c:g})")
+    if stiff >= max(noisy, long_lc):
+        return (f"Likely cause: dt is too large for the stiffness {values}: mu max(Ka, Kp) dt"
+                f" = {stiff * STIFF_LIMIT:.3g} should stay below {STIFF_LIMIT}; lower dt.")
+    if noisy >= long_lc:
+        return (f"Likely cause: the thermal step sqrt(2 mu T dt) = {kick:.3g} is not small "
+                f"against the T1 length l_c {values}; lower T or dt, or raise l_c.")
+    return f"Likely cause: l_c is too long {values}; lower l_c (0.04 is the default)."
 
 
 class ProgressBar:

@@ -139,6 +139,29 @@ def check_disk(name: str, n_bytes: float, folder: str | os.PathLike, what: str =
                           f"{_size(free)} free")
 
 
+def writable_bytes(path: str | os.PathLike) -> int:
+    """Bytes that may still be written to the file ``path`` (existing or not): the free
+    space of its file system for this user, and at most the file-size limit
+    (``ulimit -f``) minus its present size."""
+    p = Path(path)
+    folder = p.parent if p.parent.exists() else Path(".")
+    try:
+        st = os.statvfs(folder)
+        room = st.f_bavail * st.f_frsize
+    except (OSError, AttributeError):
+        room = 1 << 62
+    try:
+        import resource
+
+        limit = resource.getrlimit(resource.RLIMIT_FSIZE)[0]
+        if limit != resource.RLIM_INFINITY:
+            size = p.stat().st_size if p.exists() else 0
+            room = min(room, limit - size)
+    except (ImportError, OSError, ValueError):
+        pass
+    return int(room)
+
+
 def argtype(validator: Callable, name: str, **bounds) -> Callable[[str], object]:
     """An ``argparse`` ``type=`` function: ``validator(name, text, **bounds)``, with its
     message as the usage error (``--steps: expected a whole number, got 'inf'``)."""

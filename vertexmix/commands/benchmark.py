@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from ..validate import argtype, whole_number
 from .common import add_json_flag
 
 
@@ -9,7 +10,8 @@ def register(sub) -> None:
     p = sub.add_parser("benchmark", help="measure steps per second versus N",
                        description="Steps per second (one core, CPU time) of the full "
                                    "Brownian step with T1s; Ka = 1, dt = 0.01, T = 0.01.")
-    p.add_argument("--sizes", type=int, nargs="+", default=[400, 1600, 6400],
+    p.add_argument("--sizes", type=argtype(whole_number, "--sizes", lo=3), nargs="+",
+                   default=[400, 1600, 6400],
                    metavar="N", help="numbers of cells (default 400 1600 6400)")
     add_json_flag(p)
     p.set_defaults(func=main)
@@ -19,7 +21,10 @@ def main(args) -> int:
     import json
 
     from .. import benchmark
+    from ..build import check_cells
 
+    for n in args.sizes:  # every size fits in memory, before the first is measured
+        check_cells(n)
     compile_s = benchmark.compile_seconds()
     rows = [benchmark.measure(n) for n in args.sizes]
     if args.json:

@@ -8,10 +8,11 @@ bad flag gives the same one-line error as a bad file, naming the key.
 from __future__ import annotations
 
 import argparse
-import json
+import math
 import sys
 
 from .. import config as cfgmod
+from ..atomic import to_json
 
 FLAGS = {
     "tissue": [("--cells", "cells", "number of cells N"),
@@ -86,13 +87,13 @@ def add_json_flag(parser: argparse.ArgumentParser) -> None:
 def emit(summary: dict, as_json: bool, title: str = "") -> None:
     """Print a summary as one JSON object, or as aligned ``key: value`` lines."""
     if as_json:
-        print(json.dumps(summary, default=float))
+        print(to_json(summary))
         return
     if title:
         print(title)
     width = max((len(k) for k in summary), default=0)
     for key, value in summary.items():
         if isinstance(value, float):
-            value = f"{value:.6g}"
+            value = f"{value:.6g}" if math.isfinite(value) else "-"
         print(f"  {key:<{width}}  {value}")
     sys.stdout.flush()

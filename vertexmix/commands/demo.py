@@ -7,8 +7,8 @@ dt = 0.001, T = 0.01, run for ``--steps`` steps (default 50,000, i.e. t = 50 tau
 from __future__ import annotations
 
 import sys
-from pathlib import Path
 
+from ..validate import argtype, whole_number
 from .common import add_json_flag, emit
 
 DEMO_CONFIG = {
@@ -24,9 +24,10 @@ def register(sub) -> None:
     p = sub.add_parser("demo", help="run a small demo mixture and draw it",
                        description=__doc__.split("\n\n")[0])
     p.add_argument("--out", default="demo-out", metavar="DIR", help="output folder")
-    p.add_argument("--steps", type=int, default=DEMO_CONFIG["run"]["steps"],
-                   help="number of steps (default 50000)")
-    p.add_argument("--seed", type=int, default=1, help="random seed")
+    p.add_argument("--steps", type=argtype(whole_number, "--steps", lo=0),
+                   default=DEMO_CONFIG["run"]["steps"], help="number of steps (default 50000)")
+    p.add_argument("--seed", type=argtype(whole_number, "--seed", lo=0), default=1,
+                   help="random seed")
     add_json_flag(p)
     p.set_defaults(func=main)
 
@@ -35,13 +36,13 @@ def main(args) -> int:
     from .. import config as cfgmod
     from ..analysis.mixing import demixing_parameter
     from ..plot import save_snapshot
-    from ..runner import run_folder
+    from ..runner import check_out, run_folder
 
     raw = {s: dict(t) for s, t in DEMO_CONFIG.items()}
     raw["run"].update(steps=args.steps, seed=args.seed,
                       checkpoint_every=max(1, args.steps), write_every=max(1, args.steps // 10))
     cfg = cfgmod.validate(raw)
-    out = Path(args.out)
+    out = check_out(args.out)
     progress = not args.json and sys.stderr.isatty()
     sim = run_folder(cfg, out, overwrite=True, progress=progress)
     t = sim.tissue

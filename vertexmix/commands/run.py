@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import sys
 
-from .common import add_config_args, add_json_flag, config_from_args, emit
+from ..errors import ConfigError
+from ..validate import whole_number
+from .common import FLAGS, add_config_args, add_json_flag, config_from_args, emit
 
 
 def register(sub) -> None:
@@ -23,21 +25,42 @@ def register(sub) -> None:
     p.set_defaults(func=main)
 
 
+def ignored_on_resume(args) -> list[str]:
+    """The flags (and configuration file) a resume ignores: it continues with the stored
+    configuration, and only ``--steps`` may change it."""
+    given = [flag for section, flags in FLAGS.items() for flag, key, _ in flags
+             if getattr(args, f"cfg_{section}_{key}", None) is not None and flag != "--steps"]
+    if args.config:
+        given.insert(0, args.config)
+    return given
+
+
 def main(args) -> int:
-    from ..runner import run_folder
+    from ..runner import check_out, run_folder
 
     if args.config_file and args.config:
-        raise ValueError("give the configuration either as CONFIG.toml or as --config, not both")
+        raise ConfigError("give the configuration either as CONFIG.toml or as --config, "
+                          "not both")
     args.config = args.config or args.config_file
+    out = check_out(args.out)
     steps = None
     if args.resume:
+        if args.overwrite:
+            raise ConfigError("--resume and --overwrite contradict each other: --resume "
+                              "continues the run in the folder, --overwrite replaces it")
         cfg = None
         if args.cfg_run_steps is not None:
-            steps = config_from_args(args)["run"]["steps"]
+            steps = whole_number("--steps", args.cfg_run_steps, lo=0)
+        ignored = ignored_on_resume(args)
+        if ignored:
+            print(f"vertexmix: note: --resume continues with the configuration stored in "
+                  f"{out}; ignoring {', '.join(ignored)}", file=sys.stderr)
     else:
         cfg = config_from_args(args)
     progress = not args.no_progress and not args.json and sys.stderr.isatty()
-    sim = run_folder(cfg, args.out, resume=args.resume, overwrite=args.overwrite,
-                     progress=progress, steps=steps)
-    emit(sim.summary(), args.json, title=f"run finished: {args.out}")
+    sim = run_folder(cfg, out, resume=args.resume, overwrite=args.overwrite,
+                     progress=progress, steps=steps,
+                     inputs=[args.config] if args.config else [],
+                     note=lambda text: print(f"vertexmix: note: {text}", file=sys.stderr))
+    emit(sim.summary(), args.json, title=f"run finished: {out}")
     return 0
