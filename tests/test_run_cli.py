@@ -182,3 +182,43 @@ def test_atomic_outputs_get_the_usual_permissions(tmp_path):
     os.umask(umask)
     assert (tmp_path / "a.txt").stat().st_mode & 0o777 == 0o666 & ~umask
     assert [p.name for p in tmp_path.iterdir()] == ["a.txt"]
+
+
+def test_trajectories_use_standard_filters_and_say_their_units(tmp_path, capsys):
+    import shutil
+
+    run_json(["run", "--out", str(tmp_path / "r")] + SMALL, capsys)
+    path = tmp_path / "r" / "trajectory.h5"
+    with h5py.File(path, "r") as f:  # h5py alone, no vertexmix
+        for name in ("cell_vertices", "cell_nverts"):
+            assert f["frames"][name].compression in ("gzip", None)
+        assert f.attrs["version"] == 2 and f.attrs["created_by"].startswith("vertexmix ")
+        units = json.loads(f.attrs["units"])
+        assert units["length"] == "sqrt(<A0>)" and units["time"].startswith("tau")
+        assert f["frames/cell_nverts"][0].sum() == 2 * f["frames/positions"].shape[1] * 3 // 2
+    if shutil.which("h5dump"):
+        out = subprocess.run(["h5dump", "-d", "/frames/cell_nverts", str(path)],
+                             capture_output=True, text=True, check=True).stdout
+        assert "DATA {" in out and "(0,0): " in out
+
+
+def test_old_lzf_trajectories_still_open(tmp_path, capsys):
+    """A version-1 file (LZF topology, no units) made here, as vertexmix 0.1 wrote them."""
+    run_json(["run", "--out", str(tmp_path / "r")] + SMALL, capsys)
+    new, old = tmp_path / "r" / "trajectory.h5", tmp_path / "old.h5"
+    with h5py.File(new, "r") as src, h5py.File(old, "w") as dst:
+        for key in ("schema", "box", "model", "integrator", "config"):
+            dst.attrs[key] = src.attrs[key]
+        dst.attrs["version"] = 1
+        dst["cell_types"] = src["cell_types"][:]
+        for name, ds in src["frames"].items():
+            lzf = {"compression": "lzf"} if name.startswith("cell_") else {}
+            dst.create_dataset(f"frames/{name}", data=ds[:], maxshape=(None,) + ds.shape[1:],
+                               **lzf)
+        dst.create_group("series")
+    with h5py.File(old, "r") as f:
+        assert f["frames/cell_vertices"].compression == "lzf"
+    with Trajectory(old) as a, Trajectory(new) as b:
+        assert len(a) == len(b) == 7
+        assert np.array_equal(a.tissue(-1).cell_vertices, b.tissue(-1).cell_vertices)
+        a.tissue(-1).check()
