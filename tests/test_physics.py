@@ -103,8 +103,8 @@ def free_vertex_msd(tissue, mu, temperature, dt, window, n_windows, seed):
     """Squared displacements ``|r(t + window dt) - r(t)|^2`` of every vertex over
     ``n_windows`` disjoint windows, shape (n_windows, Nv)."""
     model = vm.VertexModel(ka=0.0, kp=0.0, gamma=0.0)
-    sim = vm.Simulation(tissue, model, vm.Brownian(dt=dt, temperature=temperature, mu=mu,
-                                                   l_c=0.0), seed=seed)
+    sim = vm.Simulation(tissue.copy(), model, vm.Brownian(dt=dt, temperature=temperature,
+                                                          mu=mu, l_c=0.0), seed=seed)
     out = np.empty((n_windows, tissue.n_vertices))
     drift = np.zeros(2)
     previous = sim.tissue.positions.copy()
@@ -172,8 +172,8 @@ def euler_maruyama_equipartition(eigenvalues, mu, temperature, dt):
 def equipartition_run(tissue, model, mu, temperature, dt, steps, every, seed):
     """Samples of ``E - E_min`` every ``every`` steps after 1,000 steps of equilibration."""
     e_min = vm.energy(tissue, model)
-    sim = vm.Simulation(tissue, model, vm.Brownian(dt=dt, temperature=temperature, mu=mu,
-                                                   l_c=0.0), seed=seed)
+    sim = vm.Simulation(tissue.copy(), model, vm.Brownian(dt=dt, temperature=temperature,
+                                                          mu=mu, l_c=0.0), seed=seed)
     sim.advance(1000)
     samples = np.empty(steps // every)
     for s in range(samples.size):
