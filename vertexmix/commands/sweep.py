@@ -24,6 +24,12 @@ def register(sub) -> None:
                    help="local worker processes (default: the number of cores)")
     p.add_argument("--retry-failed", action="store_true", help="redo runs that failed")
     p.add_argument("--dry-run", action="store_true", help="list what would run, run nothing")
+    p.add_argument("--plot", action="store_true",
+                   help="collect: also draw DIR/collected/sweep_<quantity>.png (a heat map "
+                        "over two varying parameters, curves with error bars over one)")
+    p.add_argument("--plot-quantity", default="d_eff", metavar="KEY",
+                   help="collect --plot: the quantity drawn, a column of points.csv without "
+                        ".mean (default d_eff)")
     add_json_flag(p)
     p.set_defaults(func=main)
 
@@ -40,6 +46,11 @@ def main(args) -> int:
         summary = {"runs": len(result["runs"]), "points": len(result["points"]),
                    "curves": sorted(result["curves"]),
                    "table": f"{args.folder}/collected/runs.csv"}
+        if args.plot:
+            from ..plot_sweep import save_sweep_plot
+
+            summary["plot"] = f"{args.folder}/collected/sweep_{args.plot_quantity}.png"
+            save_sweep_plot(result["points"], summary["plot"], args.plot_quantity)
         _emit(summary, args.json)
         return 0
     if not args.out:
