@@ -235,8 +235,9 @@ def test_a_cell_takes_part_in_one_t1_per_step(second_edge):
     A hexagon ``c`` gets two short edges: edge 0 (0.015) and edge 3 (opposite: the two T1s
     share only cell c) or edge 1 (adjacent: they share a vertex and three cells), 0.025.
     A third short edge (0.02) in a cell far away shares no cell with them. One T = 0 step
-    does two T1s (edge 0 of c and the far one), and edge ``second_edge`` keeps its cells;
-    in the next step its T1 is done (opposite case: its four cells are free again)."""
+    does exactly two T1s: edge 0 of c (the shorter) and the far one. In the opposite case
+    edge 3 keeps its cells though shorter than l_c, and its T1 is done in the next step;
+    in the adjacent case the first T1 has rebuilt edge 1 (its vertex j left cell c)."""
     tissue = hexagonal_tissue(8, 8)
     c, far = 27, 0
     if second_edge == 3:
