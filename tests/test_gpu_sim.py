@@ -1,0 +1,188 @@
+"""The GPU kernel (vertexmix.gpu) run by numba-cuda's simulator, against the CPU engine.
+
+The simulator must be switched on before numba.cuda is first imported, so every case runs
+in one subprocess (``NUMBA_ENABLE_CUDASIM=1``; this file run as a script) that writes its
+outcomes to a file; the tests read them. Batches are tiny (B = 2, N = 16): the simulator
+runs every CUDA thread as a Python thread.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+N_CELLS = 16
+L_C = 0.04
+
+
+# ------------------------------------------------------------------ the simulated cases
+def _shorten(tissue, cell, k, length):
+    """Make edge ``k`` of ``cell`` ``length`` long, about its midpoint."""
+    from vertexmix.geometry import min_image, wrap
+
+    n = tissue.cell_nverts[cell]
+    i, j = tissue.cell_vertices[cell, k], tissue.cell_vertices[cell, (k + 1) % n]
+    d = np.array([min_image(tissue.positions[j, a] - tissue.positions[i, a], tissue.box[a])
+                  for a in range(2)])
+    mid = tissue.positions[i] + 0.5 * d
+    u = d / np.linalg.norm(d)
+    for v, sign in ((i, -0.5), (j, 0.5)):
+        tissue.positions[v] = [wrap(x, b) for x, b in zip(mid + sign * length * u, tissue.box,
+                                                          strict=True)]
+
+
+def _tissues():
+    import vertexmix as vm
+
+    return [vm.assign_types(vm.random_tissue(N_CELLS, seed=s), "random", seed=s) for s in (3, 4)]
+
+
+def _cpu_and_gpu(tissues, model, integrator, steps, threads=8):
+    """Both engines from the same states with the same normal variates."""
+    from vertexmix.gpu import Batch
+    from vertexmix.simulation import Simulation
+
+    noise, cpu = [], []
+    for k, t in enumerate(tissues):
+        sim = Simulation(t.copy(), model, integrator, seed=10 + k)
+        noise.append(np.random.default_rng(10 + k).standard_normal((steps, t.n_vertices, 2)))
+        sim.advance(steps)
+        cpu.append(sim)
+    batch = Batch(tissues, [model] * len(tissues), [integrator] * len(tissues),
+                  list(range(len(tissues))), threads=threads)
+    batch.advance(steps, noise=np.stack(noise))
+    out = {}
+    for k, sim in enumerate(cpu):
+        g = batch.tissue(k)
+        out[k] = {"dpos": float(np.abs(g.positions - sim.tissue.positions).max()),
+                  "same_topology": bool(np.array_equal(g.cell_vertices, sim.tissue.cell_vertices)
+                                        and np.array_equal(g.vertex_cells,
+                                                           sim.tissue.vertex_cells)),
+                  "t1_cpu": sim.t1_count, "t1_gpu": int(batch.t1_counts[k])}
+    return out
+
+
+def simulate() -> dict:
+    import numba
+
+    import vertexmix as vm
+    from vertexmix.errors import SimulationError
+    from vertexmix.gpu import Batch
+    from vertexmix.gpu.rng import philox_on_device
+    from vertexmix.simulation import Simulation
+
+    res: dict = {"numba": numba.__version__}
+    model = vm.VertexModel.bidisperse(3.85, 0.4, ka=1.0, gamma=0.1)
+    # 1. no T1 (l_c = 0): step for step
+    res["no_t1"] = _cpu_and_gpu(_tissues(), model, vm.Brownian(dt=0.01, l_c=0.0), 5)
+    # 2. crafted short edges: two that share cell 0 (one T1 per cell and step) and one
+    t0, t1 = _tissues()
+    _shorten(t0, 0, 0, 0.3 * L_C)
+    _shorten(t0, 0, 2, 0.3 * L_C)
+    _shorten(t1, 5, 1, 0.3 * L_C)
+    res["t1"] = _cpu_and_gpu([t0, t1], model, vm.Brownian(dt=0.01, l_c=L_C), 3, threads=5)
+    # 3. Philox: a replica's run does not depend on B, its slot, the block size or launches
+    tissues = _tissues()
+    integ = vm.Brownian(dt=0.01, l_c=L_C)
+    pair = Batch(tissues, [model] * 2, [integ] * 2, [7, 8], threads=8)
+    pair.advance(6)
+    alone = Batch(tissues[1:], [model], [integ], [8], threads=5)
+    alone.advance(2)
+    alone.advance(4)
+    res["philox_same"] = bool(np.array_equal(pair.tissue(1).positions, alone.tissue(0).positions)
+                              and np.array_equal(pair.tissue(1).cell_vertices,
+                                                 alone.tissue(0).cell_vertices))
+    res["philox_moved"] = float(np.abs(pair.tissue(0).positions - tissues[0].positions).max())
+    words = np.array([[0] * 6, [0xFFFFFFFF] * 6,
+                      [0x243F6A88, 0x85A308D3, 0x13198A2E, 0x03707344, 0xA4093822, 0x299F31D0]],
+                     dtype=np.uint64)
+    res["kat"] = [[f"{int(x):08x}" for x in row] for row in philox_on_device(words)]
+    # 4. an inverted cell: the replica is named, the step and cell are the CPU's
+    bad_integ = vm.Brownian(dt=2.0, l_c=L_C)
+    stiff = vm.VertexModel(ka=100.0)
+    tissues = _tissues()
+    noise = np.random.default_rng(1).standard_normal((2, 20, tissues[0].n_vertices, 2))
+    sim = Simulation(tissues[1].copy(), stiff, bad_integ, seed=1)
+    sim.rng = np.random.default_rng(1)
+    sim.rng.standard_normal((20, tissues[0].n_vertices, 2))  # replica 1's variates
+    try:
+        sim.advance(20)
+        res["cpu_error"] = None
+    except SimulationError as exc:
+        res["cpu_error"] = str(exc)
+    batch = Batch(tissues, [model, stiff], [vm.Brownian(dt=0.01), bad_integ], [1, 2])
+    try:
+        batch.advance(20, noise=noise)
+        res["gpu_error"] = None
+    except SimulationError as exc:
+        res["gpu_error"] = str(exc)
+    res["active_after_error"] = batch.active.tolist()
+    return res
+
+
+# ------------------------------------------------------------------ the tests
+@pytest.fixture(scope="module")
+def sim(tmp_path_factory) -> dict:
+    pytest.importorskip("numba_cuda", reason="the GPU backend needs numba-cuda "
+                        "(pip install 'vertexmix[gpu]')")
+    out = tmp_path_factory.mktemp("gpu") / "sim.json"
+    env = dict(os.environ, NUMBA_ENABLE_CUDASIM="1")
+    proc = subprocess.run([sys.executable, __file__, str(out)], env=env, capture_output=True,
+                          text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    return json.loads(out.read_text())
+
+
+def test_no_t1_matches_cpu_step_for_step(sim):
+    for k, r in sim["no_t1"].items():
+        assert r["dpos"] < 1e-12, (k, r)
+        assert r["same_topology"] and r["t1_cpu"] == r["t1_gpu"] == 0
+
+
+def test_crafted_short_edges_give_the_cpus_t1s(sim):
+    for k, r in sim["t1"].items():
+        assert r["t1_cpu"] > 0, r
+        assert r["t1_gpu"] == r["t1_cpu"], (k, r)
+        assert r["same_topology"], (k, r)
+        assert r["dpos"] < 1e-12, (k, r)
+
+
+def test_philox_replica_independent_of_batch_block_and_launches(sim):
+    assert sim["philox_same"]
+    assert sim["philox_moved"] > 1e-3  # the noise is on
+
+
+def test_philox_known_answers(sim):
+    # Random123's kat_vectors for philox4x32-10
+    assert sim["kat"] == [["6627e8d5", "e169c58d", "bc57ac4c", "9b00dbd8"],
+                          ["408f276d", "41c83b0e", "a20bc7c6", "6d5451fd"],
+                          ["d16cfe09", "94fdcceb", "5001e420", "24126ea1"]]
+
+
+def test_inversion_names_the_replica_step_and_cell(sim):
+    cpu, gpu = sim["cpu_error"], sim["gpu_error"]
+    assert cpu is not None and gpu is not None
+    assert gpu == f"replica 1: {cpu}"  # the same step, cell and likely cause
+    assert sim["active_after_error"] == [1, 0]
+
+
+def test_cpu_path_imports_no_gpu_code():
+    code = ("import sys, vertexmix as vm\n"
+            "s = vm.Simulation(vm.random_tissue(16, seed=1), vm.VertexModel(), vm.Brownian(),"
+            " seed=1)\n"
+            "s.run(5)\n"
+            "bad = [m for m in sys.modules if m.startswith(('vertexmix.gpu', 'numba.cuda'))]\n"
+            "assert not bad, bad\n")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=300)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+
+
+if __name__ == "__main__":
+    Path(sys.argv[1]).write_text(json.dumps(simulate()))

@@ -1,0 +1,209 @@
+"""A batch of B replicas of one tissue size on the GPU, stepped together by one kernel.
+
+The replicas' arrays are stacked into flat ``(B, ...)`` arrays (replica ``k`` in slice
+``k``), copied to the device once and kept there between launches; :meth:`Batch.advance`
+runs the kernel of :mod:`vertexmix.gpu.kernels` (one thread block per replica) and
+:meth:`Batch.tissue` copies a replica's state back. Replicas may differ in everything but
+their numbers of cells and vertices: model and integrator parameters, types and the random
+key are per replica. A replica whose state goes bad (an inverted cell) is switched off and
+reported; the others go on.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+from numba import cuda
+
+from ..dynamics import Brownian
+from ..errors import ConfigError, SimulationError
+from ..model import VertexModel
+from ..simulation import instability_cause
+from ..tissue import MAX_SIDES, Tissue
+from . import kernels as K
+
+STATIC_SHARED_LIMIT = 48 * 1024
+"""Bytes of shared memory a block gets without opting in to more."""
+
+
+def default_threads(n_vertices: int) -> int:
+    """Threads per block: about four vertices per thread, a multiple of 32, at most 1024."""
+    want = -(-n_vertices // 4)
+    return int(min(1024, max(32, 32 * -(-want // 32))))
+
+
+def replica_params(tissue: Tissue, model: VertexModel, integrator: Brownian) -> np.ndarray:
+    """The kernel's parameter row of one replica (``kernels.PARAM_*``)."""
+    a0 = np.asarray(model.a0, dtype=np.float64)
+    p0 = np.asarray(model.s0) * np.sqrt(a0)
+    row = np.empty(K.N_PARAMS)
+    row[[K.PARAM_KA, K.PARAM_KP, K.PARAM_GAMMA]] = model.ka, model.kp, model.gamma
+    row[K.PARAM_A0:K.PARAM_A0 + 2] = a0
+    row[K.PARAM_P0:K.PARAM_P0 + 2] = p0
+    row[[K.PARAM_DT, K.PARAM_MU, K.PARAM_T, K.PARAM_LC]] = (
+        integrator.dt, integrator.mu, integrator.temperature, integrator.l_c)
+    row[[K.PARAM_LX, K.PARAM_LY]] = tissue.box
+    return row
+
+
+class Batch:
+    """Replicas ``tissues[k]`` with ``models[k]``, ``integrators[k]`` and Philox keys
+    ``keys[k]`` (:func:`vertexmix.gpu.rng.replica_key`), all at step ``step``.
+
+    The tissues are copied; ``threads`` (per block) defaults to :func:`default_threads`."""
+
+    def __init__(self, tissues: Sequence[Tissue], models: Sequence[VertexModel],
+                 integrators: Sequence[Brownian], keys: Sequence[int], *, step: int = 0,
+                 t1_counts: Sequence[int] | None = None, threads: int | None = None) -> None:
+        b = len(tissues)
+        if b == 0 or not (len(models) == len(integrators) == len(keys) == b):
+            raise ConfigError(f"batch: expected as many models, integrators and keys as "
+                              f"tissues ({b} tissues, {len(models)} models, "
+                              f"{len(integrators)} integrators, {len(keys)} keys)")
+        nv, nc = tissues[0].n_vertices, tissues[0].n_cells
+        for k, t in enumerate(tissues):
+            if (t.n_vertices, t.n_cells) != (nv, nc):
+                raise ConfigError(f"batch: replica {k} has {t.n_cells} cells and "
+                                  f"{t.n_vertices} vertices, replica 0 {nc} and {nv}; a batch "
+                                  "holds tissues of one size")
+            if t.cell_vertices.shape[1] != MAX_SIDES or np.any(t.vertex_cells < 0):
+                raise ConfigError(f"batch: replica {k} is not a periodic tissue of this "
+                                  f"package (MAX_SIDES = {MAX_SIDES}, three cells per vertex)")
+        if nv >= 2 ** 15:
+            raise ConfigError(f"batch: {nv} vertices exceed the kernel's 16-bit vertex ids")
+        self.n_replicas, self.n_vertices, self.n_cells = b, nv, nc
+        self.threads = default_threads(nv) if threads is None else int(threads)
+        if not 1 <= self.threads <= 1024 or self.threads * K.VERTS_PER_THREAD < nv:
+            raise ConfigError(f"threads: {threads} per block cannot hold {nv} vertices "
+                              f"({K.VERTS_PER_THREAD} per thread, at most 1024 threads)")
+        self.shared_bytes = K.shared_bytes(nv, nc, MAX_SIDES)
+        self.models = list(models)
+        self.integrators = list(integrators)
+        self.box = [t.box.copy() for t in tissues]
+        self.cell_types = [t.cell_types.copy() for t in tissues]
+        self.step = int(step)
+        self.active = np.ones(b, dtype=np.int32)
+        host = {
+            "pos": np.stack([t.positions for t in tissues]),
+            "cv": np.stack([t.cell_vertices for t in tissues]).astype(np.int32),
+            "nverts": np.stack([t.cell_nverts for t in tissues]).astype(np.int32),
+            "vc": np.stack([t.vertex_cells for t in tissues]).astype(np.int32),
+            "types": np.stack(self.cell_types).astype(np.int32),
+            "params": np.stack([replica_params(t, m, g)
+                                for t, m, g in zip(tissues, models, integrators, strict=True)]),
+            "keys": np.asarray([int(k) for k in keys], dtype=np.uint64),
+            "t1": np.zeros(b, np.int64) if t1_counts is None
+            else np.asarray(t1_counts, dtype=np.int64),
+            "status": np.zeros((b, 2), dtype=np.int64),
+        }
+        self._d = {name: cuda.to_device(np.ascontiguousarray(a)) for name, a in host.items()}
+        self._d["active"] = cuda.to_device(self.active)
+        self._no_noise = cuda.to_device(np.zeros((1, 1, 1, 2)))
+        self._host: dict[str, np.ndarray] | None = None
+        self._shared_opted_in = False
+
+    # ----------------------------------------------------------------- stepping
+    def advance(self, n_steps: int, noise: np.ndarray | None = None, *,
+                raise_errors: bool = True) -> dict[int, SimulationError]:
+        """Run ``n_steps`` steps on every active replica. ``noise`` (B, n_steps, Nv, 2)
+        replaces the Philox variates (for comparisons with the CPU engine).
+
+        Replicas that went bad are switched off; their errors are raised (the first, with
+        the others named) or, with ``raise_errors=False``, returned by replica index."""
+        n_steps = int(n_steps)
+        if n_steps < 0:
+            raise ConfigError(f"steps: expected a whole number >= 0, got {n_steps}")
+        if noise is not None:
+            noise = np.ascontiguousarray(noise, dtype=np.float64)
+            want = (self.n_replicas, n_steps, self.n_vertices, 2)
+            if noise.shape != want:
+                raise ConfigError(f"noise: expected shape {want}, got {noise.shape}")
+        d = self._d
+        args = (d["pos"], d["cv"], d["nverts"], d["vc"], d["types"], d["params"], d["keys"],
+                d["active"], np.int64(self.step), np.int64(n_steps),
+                self._no_noise if noise is None else cuda.to_device(noise),
+                noise is not None, d["t1"], d["status"])
+        self._opt_in_shared(args)
+        K.brownian_batch[self.n_replicas, self.threads, 0, self.shared_bytes](*args)
+        cuda.synchronize()
+        self._host = None
+        status = d["status"].copy_to_host()
+        errors = {}
+        for k in np.flatnonzero(self.active):
+            done, code = int(status[k, 0]), int(status[k, 1])
+            if code != -1 or done != n_steps:
+                errors[int(k)] = self._error(int(k), self.step + done, code)
+        if errors:
+            for k in errors:
+                self.active[k] = 0
+            d["active"].copy_to_device(self.active)
+        self.step += n_steps
+        if errors and raise_errors:
+            first = min(errors)
+            others = sorted(set(errors) - {first})
+            more = f" (replicas {others} failed too)" if others else ""
+            raise SimulationError(f"{errors[first]}{more}")
+        return errors
+
+    def _error(self, k: int, step: int, code: int) -> SimulationError:
+        g, m = self.integrators[k], self.models[k]
+        if code == K.CANDIDATE_OVERFLOW:
+            return SimulationError(
+                f"replica {k}: at step {step}: more than {K.MAX_CANDIDATES} edges shorter "
+                f"than l_c = {g.l_c} at once; the run is unstable (lower dt)")
+        return SimulationError(
+            f"replica {k}: after step {step}: cell {code} inverted or its area became NaN; "
+            f"the run is numerically unstable. {instability_cause(m, g)}")
+
+    def _opt_in_shared(self, args) -> None:
+        """Allow the kernel more than 48 kB of dynamic shared memory (large N)."""
+        if self._shared_opted_in or self.shared_bytes <= STATIC_SHARED_LIMIT:
+            return
+        if K.SIMULATED:
+            self._shared_opted_in = True
+            return
+        import numba
+
+        try:
+            from numba.cuda.cudadrv.driver import binding, driver
+
+            kernel = K.brownian_batch.compile(tuple(numba.typeof(a) for a in args))
+            func = kernel._codelibrary.get_cufunc()
+            limit = cuda.get_current_device().MAX_SHARED_MEMORY_PER_BLOCK_OPTIN
+            if self.shared_bytes > limit:
+                raise ConfigError(f"batch: N = {self.n_cells} needs {self.shared_bytes} bytes "
+                                  f"of shared memory per block; this GPU gives {limit}")
+            attr = binding.CUfunction_attribute.CU_FUNC_ATTRIBUTE_MAX_DYNAMIC_SHARED_SIZE_BYTES
+            driver.cuKernelSetAttribute(attr, self.shared_bytes, func.handle, func.device.id)
+        except (AttributeError, ImportError, TypeError) as exc:
+            raise ConfigError(f"batch: N = {self.n_cells} needs {self.shared_bytes} bytes of "
+                              f"shared memory per block, more than {STATIC_SHARED_LIMIT}, and "
+                              f"this numba-cuda gives no way to allow it: {exc}") from None
+        self._shared_opted_in = True
+
+    # ----------------------------------------------------------------- reading back
+    def _download(self) -> dict[str, np.ndarray]:
+        if self._host is None:
+            self._host = {name: self._d[name].copy_to_host()
+                          for name in ("pos", "cv", "nverts", "vc", "t1")}
+        return self._host
+
+    @property
+    def t1_counts(self) -> np.ndarray:
+        """T1 transitions done so far in each replica."""
+        return self._download()["t1"].copy()
+
+    def tissue(self, k: int) -> Tissue:
+        """Replica ``k``'s current state as a new :class:`Tissue`."""
+        h = self._download()
+        return Tissue(self.box[k], h["pos"][k], h["cv"][k], h["nverts"][k], h["vc"][k],
+                      self.cell_types[k])
+
+    def load_into(self, k: int, tissue: Tissue) -> None:
+        """Copy replica ``k``'s current state into the arrays of ``tissue`` (in place)."""
+        h = self._download()
+        tissue.positions[:] = h["pos"][k]
+        tissue.cell_vertices[:] = h["cv"][k]
+        tissue.cell_nverts[:] = h["nverts"][k]
+        tissue.vertex_cells[:] = h["vc"][k]
