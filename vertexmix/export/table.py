@@ -8,45 +8,41 @@ and frame.
   heterotypic``.
 
 ``frame`` is the frame's index in the trajectory. Floats are written with 10 significant
-digits. Each file is written atomically once all frames are done.
+digits. The tables are streamed to temporary files, renamed into place (atomically) once
+all frames are written.
 """
 
 from __future__ import annotations
 
-import io
+import contextlib
 from pathlib import Path
 
-import numpy as np
-
-from ..atomic import write_text
+from ..atomic import atomic_path
 from .frames import iter_frames, opened
 
 
-def _rows(buf: io.StringIO, head: dict, columns: dict[str, np.ndarray]) -> None:
+def _rows(fh, head: dict, columns: dict[str, list]) -> None:
     n = len(next(iter(columns.values())))
-    cols = [np.full(n, v) for v in head.values()] + list(columns.values())
+    cols = [[v] * n for v in head.values()] + list(columns.values())
     for row in zip(*cols, strict=True):
-        buf.write(",".join(f"{v:.10g}" if isinstance(v, float) else str(v) for v in row)
-                  + "\n")
+        fh.write(",".join(f"{v:.10g}" if isinstance(v, float) else str(v) for v in row) + "\n")
 
 
 def write_csv(traj, out, frames: str | None = None, *, progress: bool = False) -> list[Path]:
     """Write ``frames.csv``, ``cells.csv`` and ``edges.csv`` into ``out`` (module doc)."""
     out = Path(out)
-    bufs = {name: io.StringIO() for name in ("frames", "cells", "edges")}
-    with opened(traj) as tr:
+    names = ("frames", "cells", "edges")
+    with opened(traj) as tr, contextlib.ExitStack() as stack:
+        fh = {n: stack.enter_context(open(stack.enter_context(atomic_path(out / f"{n}.csv")),
+                                          "w")) for n in names}
+        fh["frames"].write("frame,step,time,energy,t1_count\n")
         for count, fd in enumerate(iter_frames(tr, frames, progress=progress)):
             head = {"frame": fd.index, "step": fd.step, "time": fd.time}
             if count == 0:
-                bufs["frames"].write("frame,step,time,energy,t1_count\n")
-                bufs["cells"].write(",".join([*head, *fd.cells]) + "\n")
-                bufs["edges"].write(",".join([*head, *fd.edges]) + "\n")
-            bufs["frames"].write(f"{fd.index},{fd.step},{fd.time:.10g},{fd.energy:.10g},"
-                                 f"{fd.t1_count}\n")
-            _rows(bufs["cells"], head, {k: v.tolist() for k, v in fd.cells.items()})
-            _rows(bufs["edges"], head, {k: v.tolist() for k, v in fd.edges.items()})
-    written = []
-    for name, buf in bufs.items():
-        write_text(out / f"{name}.csv", buf.getvalue())
-        written.append(out / f"{name}.csv")
-    return written
+                fh["cells"].write(",".join([*head, *fd.cells]) + "\n")
+                fh["edges"].write(",".join([*head, *fd.edges]) + "\n")
+            fh["frames"].write(f"{fd.index},{fd.step},{fd.time:.10g},{fd.energy:.10g},"
+                               f"{fd.t1_count}\n")
+            _rows(fh["cells"], head, {k: v.tolist() for k, v in fd.cells.items()})
+            _rows(fh["edges"], head, {k: v.tolist() for k, v in fd.edges.items()})
+    return [out / f"{n}.csv" for n in names]
