@@ -123,7 +123,52 @@ def simulate() -> dict:
     except SimulationError as exc:
         res["gpu_error"] = str(exc)
     res["active_after_error"] = batch.active.tolist()
+    res["batch"] = _killed_and_resumed()
     return res
+
+
+def _killed_and_resumed() -> dict:
+    """A batch run straight through, and the same killed after two launches and resumed."""
+    import tempfile
+
+    from vertexmix import config as cfgmod
+    from vertexmix.gpu import Batch, run_batch
+    from vertexmix.io import Trajectory
+
+    configs = [cfgmod.validate({"tissue": {"cells": N_CELLS}, "model": {"delta": 0.4},
+                                "run": {"steps": 6, "seed": s, "write_every": 2,
+                                        "checkpoint_every": 2}}) for s in (1, 2)]
+    root = Path(tempfile.mkdtemp())
+    straight = [root / "straight" / f"r{k}" for k in range(2)]
+    run_batch(configs, straight, root / "straight.h5", threads=8)
+    killed = [root / "killed" / f"r{k}" for k in range(2)]
+    advance, calls = Batch.advance, []
+
+    def dying(self, *args, **kw):
+        calls.append(1)
+        if len(calls) > 2:
+            raise KeyboardInterrupt
+        return advance(self, *args, **kw)
+
+    Batch.advance = dying
+    try:
+        run_batch(configs, killed, root / "killed.h5", threads=8)
+    except KeyboardInterrupt:
+        pass
+    Batch.advance = advance
+    frames_at_kill = len(Trajectory(killed[0] / "trajectory.h5"))
+    sims = run_batch(configs, killed, root / "killed.h5", resume=True, threads=8)
+    same = []
+    for a, b in zip(straight, killed, strict=True):
+        with Trajectory(a / "trajectory.h5") as ta, Trajectory(b / "trajectory.h5") as tb:
+            same.append(bool(np.array_equal(ta.steps, tb.steps) and all(
+                np.array_equal(ta.tissue(i).positions, tb.tissue(i).positions)
+                for i in range(len(ta)))))
+    with Trajectory(straight[0] / "trajectory.h5") as t:
+        steps = t.steps.tolist()
+    files = sorted(p.name for p in straight[0].iterdir())
+    return {"same": same, "steps": steps, "frames_at_kill": frames_at_kill, "files": files,
+            "final_steps": [s.step for s in sims]}
 
 
 # ------------------------------------------------------------------ the tests
@@ -170,6 +215,15 @@ def test_inversion_names_the_replica_step_and_cell(sim):
     assert cpu is not None and gpu is not None
     assert gpu == f"replica 1: {cpu}"  # the same step, cell and likely cause
     assert sim["active_after_error"] == [1, 0]
+
+
+def test_batch_folders_resume_as_if_never_killed(sim):
+    r = sim["batch"]
+    assert r["steps"] == [0, 2, 4, 6]
+    assert r["frames_at_kill"] == 3  # frames 0, 2, 4 were written before the kill
+    assert r["same"] == [True, True]
+    assert r["final_steps"] == [6, 6]
+    assert {"config.toml", "checkpoint.h5", "trajectory.h5", "summary.json"} <= set(r["files"])
 
 
 def test_cpu_path_imports_no_gpu_code():

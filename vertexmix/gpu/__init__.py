@@ -15,6 +15,7 @@ from numba import cuda
 
 from .batch import Batch
 from .rng import replica_key
+from .runner import run_batch
 
 
 def available() -> bool:
@@ -22,4 +23,4 @@ def available() -> bool:
     return bool(cuda.is_available())
 
 
-__all__ = ["Batch", "available", "replica_key"]
+__all__ = ["Batch", "available", "replica_key", "run_batch"]

@@ -134,10 +134,7 @@ class Batch:
             done, code = int(status[k, 0]), int(status[k, 1])
             if code != -1 or done != n_steps:
                 errors[int(k)] = self._error(int(k), self.step + done, code)
-        if errors:
-            for k in errors:
-                self.active[k] = 0
-            d["active"].copy_to_device(self.active)
+        self.switch_off(list(errors))
         self.step += n_steps
         if errors and raise_errors:
             first = min(errors)
@@ -145,6 +142,12 @@ class Batch:
             more = f" (replicas {others} failed too)" if others else ""
             raise SimulationError(f"{errors[first]}{more}")
         return errors
+
+    def switch_off(self, replicas: Sequence[int]) -> None:
+        """Stop stepping these replicas (their state stays as it is)."""
+        if len(replicas):
+            self.active[list(replicas)] = 0
+            self._d["active"].copy_to_device(self.active)
 
     def _error(self, k: int, step: int, code: int) -> SimulationError:
         g, m = self.integrators[k], self.models[k]
