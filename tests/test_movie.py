@@ -66,3 +66,12 @@ def test_colour_scale_is_fixed_and_bad_requests_are_refused(traj, tmp_path):
     with pytest.raises(ConfigError, match="--range"):
         write_movie(traj, tmp_path / "m.gif", color_by="q", value_range=(2.0, 1.0))
     assert not (tmp_path / "m.gif").exists()
+
+
+def test_a_missing_imageio_is_one_line_naming_the_extra(traj, tmp_path, monkeypatch, capsys):
+    monkeypatch.setitem(__import__("sys").modules, "imageio.v3", None)
+    assert main(["movie", str(traj), "--out", str(tmp_path / "m.gif")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == ['vertexmix: error: imageio.v3 is needed for this: '
+                   'pip install "vertexmix[movie]"']
+    assert not (tmp_path / "m.gif").exists()
