@@ -4,8 +4,9 @@ import numpy as np
 import pytest
 
 from vertexmix import barriers as B
+from vertexmix.anneal import Anneal
 from vertexmix.build import assign_types, random_tissue
-from vertexmix.errors import ConfigError
+from vertexmix.errors import ConfigError, SimulationError
 from vertexmix.geometry import regular_polygon_shape_index
 from vertexmix.minimize import ZERO_LENGTH, edge_length
 from vertexmix.model import VertexModel
@@ -90,3 +91,32 @@ def test_class_sample_does_not_depend_on_the_number_of_workers():
     assert one.barriers.size == 6
     assert np.array_equal(one.barriers, two.barriers)
     assert one.n_tissues <= two.n_tissues
+
+
+def test_unconverged_profiles_are_counted_and_left_out():
+    model = VertexModel.bidisperse(3.75, 0.1, ka=10.0)
+    s = B.sample_class(model, "00|01", 3, n_cells=40, seed=2, n_steps=4,
+                       fire=B.BARRIER_FIRE.replace(max_steps=30), anneal=Anneal(time=0.0))
+    d = s.as_dict()
+    assert len(s.profiles) == 3 and s.n_unconverged == 3 and s.barriers.size == 0
+    assert d["converged_fraction"] == 0.0 and np.isnan(d["mean"])
+    ok = B.sample_class(model, "00|01", 3, n_cells=40, seed=2, n_steps=4)
+    assert ok.as_dict()["converged_fraction"] == 1.0 and ok.n_unconverged == 0
+
+
+def test_monodisperse_fluid_barriers_nearly_vanish_after_annealing():
+    model = VertexModel.bidisperse(3.85, 0.0, ka=1.0)
+    s = B.sample_class(model, "00|01", 4, n_cells=36, seed=1, n_steps=5)
+    raw = B.sample_class(model, "00|01", 4, n_cells=36, seed=1, n_steps=5,
+                         anneal=Anneal(time=0.0))
+    assert s.n_unconverged == 0 and np.sum(np.abs(s.barriers) < 1e-12) >= 2
+    assert np.all(np.abs(raw.barriers) > 1e-3)  # the frozen tiling gives spurious barriers
+    assert s.mean < 0.5 * raw.mean
+
+
+def test_an_inverted_cell_is_an_error_not_an_absent_class():
+    model = VertexModel.bidisperse(3.85, 0.1, ka=100.0)
+    with pytest.raises(SimulationError, match="inverted"):
+        B.sample_class(model, "00|01", 2, n_cells=36, seed=1, n_steps=3,
+                       fire=B.BARRIER_FIRE.replace(dt_start=5.0, dt_max=5.0),
+                       anneal=Anneal(time=0.0))

@@ -5,23 +5,37 @@ import json
 import numpy as np
 import pytest
 
+from vertexmix.anneal import Anneal
 from vertexmix.cli import main
-from vertexmix.landscape import plot_ratios, ratio_vs_delta, sorted_vs_mixed
+from vertexmix.landscape import LANDSCAPE_FIRE, plot_ratios, ratio_vs_delta, sorted_vs_mixed
 from vertexmix.model import VertexModel
 
 
 def test_sorted_vs_mixed_identical_types_give_ratio_one(tmp_path):
-    s = sorted_vs_mixed(VertexModel.bidisperse(3.8, 0.0, ka=10.0), 36, 2, seed=1).summary()
-    assert s["ratio_mean"] == 1.0 and s["ratio_std"] == 0.0 and s["realizations"] == 2
-    rows = ratio_vs_delta([0.0, 0.3], ka=10.0, n_cells=36, n_realizations=2, seed=1)
-    assert rows[1]["delta"] == 0.3 and np.isfinite(rows[1]["ratio_mean"])
-    assert rows[1]["e_sorted_mean"] != rows[1]["e_mixed_mean"]
+    quick = Anneal(time=20.0)
+    s = sorted_vs_mixed(VertexModel.bidisperse(3.8, 0.0, ka=1.0), 36, 2, seed=1,
+                        anneal=quick).summary()
+    assert s["ratio_of_means"] == 1.0 and s["diff_mean"] == 0.0 and s["realizations"] == 2
+    assert s["converged_fraction"] == 1.0 and s["anneal_time"] == 20.0
+    assert s["anneal_dt"] == 0.01 and s["dp_sorted_mean"] > 0.4  # 36 cells: DP 0.5 sorted
+    rows = ratio_vs_delta([0.0, 0.3], ka=1.0, n_cells=36, n_realizations=3, seed=1,
+                          anneal=quick)
+    assert rows[1]["delta"] == 0.3 and np.isfinite(rows[1]["ratio_of_means_se"])
+    assert rows[1]["diff_mean"] == pytest.approx(rows[1]["e_sorted_mean"]
+                                                 - rows[1]["e_mixed_mean"])
     plot_ratios(rows, tmp_path / "r.png", key="delta")
     assert (tmp_path / "r.png").stat().st_size > 1000
+    capped = sorted_vs_mixed(VertexModel.bidisperse(3.8, 0.3, ka=1.0), 36, 2, seed=1,
+                             anneal=quick, fire=LANDSCAPE_FIRE.replace(max_steps=20)).summary()
+    assert capped["n_used"] == 0 and capped["converged"] == 0  # excluded, and counted
+    assert np.isnan(capped["ratio_of_means"])
 
 
 def _run(capsys, *argv):
-    rc = main(list(argv))
+    try:
+        rc = main(list(argv))
+    except SystemExit as exc:  # a usage error from the argument parser
+        rc = exc.code
     out, err = capsys.readouterr()
     return rc, out, err
 
@@ -77,6 +91,41 @@ def test_barrier_bad_input(capsys):
     assert rc == 2 and "unknown edge class" in err
     rc, _, err = _run(capsys, "barrier", "four-cell", "--s0-pair", "3.8")
     assert rc == 2 and "--s0-other" in err
+
+
+@pytest.mark.parametrize("argv, culprit", [
+    (["barrier", "tissue", "--class", "00|01", "--fraction", "0.3"], "--fraction"),
+    (["barrier", "tissue", "--class", "00|01", "--types", "sorted"], "--types"),
+    (["barrier", "four-cell", "--map-s0", "3.7:3.9:3", "--s0", "3.8"], "--s0"),
+    (["barrier", "four-cell", "--map-area", "1:2:3", "--s0-pair", "3.8"], "--s0-pair"),
+    (["barrier", "four-cell", "--map-s0", "3.7:3.9:100000"], "100000"),
+    (["barrier", "four-cell", "--map-s0", "3.7:3.9:3", "--map-area", "1:2:3"], "map-area"),
+    (["barrier", "tissue", "--class", "00|01", "--samples", "inf"], "--samples"),
+    (["barrier", "tissue", "--edge", "1", "--n-steps", "1e400"], "--n-steps"),
+    (["barrier", "four-cell", "--s0", "3.8", "--n-steps", "nan"], "--n-steps"),
+    (["minimize", "--max-steps", "inf"], "--max-steps"),
+    (["minimize", "--cells", "1e400"], "cells"),
+    (["tension", "--seed", "nan"], "seed"),
+    (["minimize", "--anneal", "1e30", "--cells", "30"], "anneal"),
+    (["minimize", "--anneal", "-1"], "anneal"),
+])
+def test_landscape_commands_refuse_bad_input_in_one_line(capsys, tmp_path, argv, culprit):
+    png = tmp_path / "x.png"
+    rc, out, err = _run(capsys, *argv, "--png", str(png))
+    assert rc == 2 and out == ""
+    assert err.count("\n") == 1 and err.startswith("vertexmix: error:") and culprit in err
+    assert not png.exists()
+
+
+@pytest.mark.parametrize("command", [["minimize"], ["barrier", "tissue", "--edge", "1"],
+                                     ["tension"]])
+def test_frame_past_the_end_names_the_frame_and_file(capsys, tmp_path, command):
+    rc, _, _ = _run(capsys, "run", "--out", str(tmp_path / "r"), "--cells", "25",
+                    "--steps", "20", "--write-every", "10", "--no-progress", "--json")
+    traj = tmp_path / "r" / "trajectory.h5"
+    rc, out, err = _run(capsys, *command, "--frame", f"{traj}:999")
+    assert rc == 2 and out == "" and err.count("\n") == 1
+    assert "999" in err and str(traj) in err and "3 frames" in err
 
 
 def test_tension_command(capsys, tmp_path):

@@ -1,12 +1,20 @@
-"""FIRE minimization: return to the regular lattice, held-edge constraint, validation."""
+"""FIRE minimization: regular lattice, held edge, flip-flops, rounding floor, annealing."""
 
 import numpy as np
 import pytest
 
+from vertexmix.anneal import Anneal, anneal
 from vertexmix.build import assign_types, hexagonal_tissue, random_tissue
-from vertexmix.errors import ConfigError
-from vertexmix.geometry import cell_areas_perimeters, regular_polygon_shape_index
-from vertexmix.minimize import FIRE, ZERO_LENGTH, edge_length, max_force, minimize
+from vertexmix.errors import ConfigError, SimulationError
+from vertexmix.geometry import cell_areas_perimeters, regular_polygon_shape_index, shape_indices
+from vertexmix.minimize import (
+    FIRE,
+    ZERO_LENGTH,
+    edge_length,
+    force_floor,
+    max_force,
+    minimize,
+)
 from vertexmix.model import VertexModel
 
 Q_HEX = regular_polygon_shape_index(6)  # 3.7224
@@ -83,3 +91,72 @@ def test_fire_validation():
         minimize(tissue, model, held_edge=(0, 0), length=0.1)
     with pytest.raises(ConfigError, match="out of range"):
         minimize(tissue, model, held_edge=(0, 10**6), length=0.1)
+
+
+def _flip_flop_tissue():
+    """A fluid tissue (s0 = 3.88, Ka = 1, N = 36, seed 5) in which, without the four-fold
+    vertex rule, one edge flips back and forth for ever (932 T1s in 2e4 steps, max |F|
+    0.18: it never converged)."""
+    t = assign_types(random_tissue(36, seed=5), "random", seed=5)
+    return t, VertexModel.bidisperse(3.88, 0.0, ka=1.0)
+
+
+def test_flip_flop_ends_in_a_four_fold_vertex_and_converges():
+    t, model = _flip_flop_tissue()
+    r = minimize(t, model, tol=1e-13)
+    assert r.converged and r.max_force < 1e-13 and r.tol == 1e-13
+    assert r.four_fold >= 1 and r.t1_count < 100
+    short = [edge_length(r.tissue, i, j) for i, j in r.tissue.edges()]
+    assert min(short) <= 2 * ZERO_LENGTH  # the four-fold vertex is in the result
+    # it is a minimum: minimizing again (T1s allowed afresh) does not lower the energy
+    again = minimize(r.tissue, model, tol=1e-13)
+    assert again.converged and again.energy == pytest.approx(r.energy, abs=1e-12)
+    r.tissue.check()
+
+
+def test_tolerance_is_raised_to_the_rounding_floor_only_where_it_binds():
+    t = assign_types(random_tissue(80, seed=4), "random", seed=4)
+    stiff = VertexModel.bidisperse(3.85, 0.1, ka=100.0)
+    floor = force_floor(t, stiff)
+    assert 1e-13 < floor < 3e-12  # Ka = 100, L = 9: doubles cannot resolve 1e-13
+    r = minimize(t, stiff)
+    assert r.tol == floor and r.converged and r.max_force < floor
+    assert force_floor(t, VertexModel(ka=1.0)) < 1e-13
+
+
+def test_an_inverted_cell_is_a_simulation_error():
+    t = assign_types(random_tissue(36, seed=1), "random", seed=1)
+    model = VertexModel.bidisperse(3.85, 0.1, ka=100.0)
+    with pytest.raises(SimulationError, match="inverted"):
+        minimize(t, model, dt_start=5.0, dt_max=5.0)
+
+
+def test_annealing_removes_the_frozen_squares_of_the_tiling():
+    t = assign_types(random_tissue(100, seed=2), "random", seed=2)
+    model = VertexModel.bidisperse(3.85, 0.0, ka=1.0)
+    raw = minimize(t, model)
+    squares = np.abs(shape_indices(raw.tissue) - 4.0) < 0.01
+    assert raw.converged and squares.sum() >= 2 and raw.energy > 0.05
+    params = Anneal()
+    assert params.as_dict(model) == {"anneal_time": 100.0, "anneal_temperature": 0.01,
+                                     "anneal_dt": 0.01, "anneal_steps": 10_000}
+    a = anneal(t, model, params, seed=3)
+    r = minimize(a.tissue, model)
+    assert a.time == pytest.approx(100.0) and r.converged
+    assert not np.any(np.abs(shape_indices(r.tissue) - 4.0) < 0.01)
+    assert r.energy < 1e-6  # a fluid monodisperse tissue reaches zero energy
+    assert Anneal().step(VertexModel(ka=100.0)) == pytest.approx(0.001)  # stable at Ka = 100
+    assert anneal(t, model, Anneal(time=0.0)).tissue.positions.tolist() == t.positions.tolist()
+
+
+def test_sorted_state_is_annealed_only_while_it_stays_sorted():
+    t = assign_types(random_tissue(64, seed=1), "sorted")
+    model = VertexModel.bidisperse(3.85, 0.1, ka=1.0)
+    a = anneal(t, model, Anneal(time=20_000.0), seed=1, keep_sorted=True)
+    assert a.dp_before > 0.5
+    assert a.time < 20_000.0  # stopped when DP fell below 0.9 of its start
+    assert a.dp_after < 0.9 * a.dp_before
+    with pytest.raises(ConfigError, match="anneal"):
+        Anneal(time=float("nan"))
+    with pytest.raises(ConfigError, match="at most"):
+        Anneal(time=1e30).n_steps(model)

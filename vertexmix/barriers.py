@@ -1,7 +1,8 @@
 """T1 energy barriers: one edge shrunk to zero length in a relaxed tissue, and the
 symmetric four-cell cluster (paper: "Zero-temperature T1 energy barriers", Fig. 5, S6-S8).
 
-Tissue barrier. The tissue is first relaxed with FIRE (energy ``E_0``). A chosen edge of
+Tissue barrier. The tissue is first annealed (Brownian dynamics at T = 0.01, Table S4;
+:mod:`vertexmix.anneal`) and relaxed with FIRE (energy ``E_0``). A chosen edge of
 relaxed length ``l_0`` is then held at ``l_k = l_0 (1 - k / n_steps)``, ``k = 0..n_steps``
 (default 20 equal steps), minimizing everything else at each ``l_k`` starting from the
 previous minimum (:func:`vertexmix.minimize.minimize` with ``held_edge``). The profile is
@@ -25,6 +26,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .anneal import TABLE_ANNEAL, Anneal
 from .errors import ConfigError
 from .minimize import FIRE, ZERO_LENGTH, edge_length, minimize
 from .model import VertexModel
@@ -36,13 +38,11 @@ CLASS_NAMES = tuple(f"{p}|{e}" for p in PAIR_CODES for e in PAIR_CODES)
 
 MINORITY_AT_END = {"00|01": 1, "11|01": 0}
 MINORITY_IN_PAIR = {"01|00": 1, "01|11": 0}
-BARRIER_FIRE = FIRE(tol=1e-12, max_steps=10_000)
-"""FIRE settings of the relaxed tissue and of the final ``l = 0`` minimization. The paper's
-1e-13 lies at the rounding floor of the forces at Ka = 100; 1e-12 changes energies by far
-less than 1e-12. The step cap is lower than the paper's 1e5 because a minimization that
-has not converged by 1e4 steps is, in these fluid tissues, almost always a T1 flip-flop
-(an edge elsewhere that keeps collapsing and re-forming) that never converges: such
-profiles are counted in ``n_unconverged``."""
+BARRIER_FIRE = FIRE(tol=1e-13, max_steps=100_000)
+"""FIRE settings of the relaxed tissue and of the final ``l = 0`` minimization: the
+paper's (Table S4; the tolerance is raised to the rounding floor where that is higher,
+:func:`vertexmix.minimize.force_floor`). Profiles whose relaxed tissue or final
+minimization did not converge are counted in ``n_unconverged`` and left out of means."""
 PROFILE_TOL = 1e-6
 """Force tolerance of the intermediate ``0 < l < l_0`` minimizations (they only carry the
 tissue along the path and draw the profile; energy error ~ tol^2 / stiffness)."""
@@ -154,8 +154,6 @@ def shrink_edge(tissue: Tissue, model: VertexModel, edge: tuple[int, int], *,
     for k, length in enumerate(lengths):
         f = fire if k in (0, n_steps) else loose
         r = minimize(current, model, f, held_edge=(i, j), length=length)
-        if r.bad_cell >= 0:
-            raise ConfigError(f"edge ({i}, {j}): cell {r.bad_cell} inverted at l = {length:.4g}")
         current = r.tissue
         energies[k] = r.energy
     ok, fmax = r.converged, r.max_force
@@ -164,13 +162,26 @@ def shrink_edge(tissue: Tissue, model: VertexModel, edge: tuple[int, int], *,
                           (i, j), class_name, fmax)
 
 
+def relax(tissue: Tissue, model: VertexModel, fire: FIRE = BARRIER_FIRE,
+          anneal: Anneal = TABLE_ANNEAL, seed: int | None = None):
+    """Anneal ``tissue`` (:func:`vertexmix.anneal.anneal`, noise from ``seed``) and
+    minimize it: the relaxed state of a barrier computation (a
+    :class:`vertexmix.minimize.MinimizeResult`)."""
+    from .anneal import anneal as run_anneal
+
+    return minimize(run_anneal(tissue, model, anneal, seed=seed).tissue, model, fire)
+
+
 def edge_barrier(tissue: Tissue, model: VertexModel, index: int, *, relaxed: bool = False,
-                 n_steps: int = DEFAULT_STEPS, fire: FIRE = BARRIER_FIRE) -> BarrierProfile:
-    """Barrier of edge ``index`` of ``tissue.edges()`` after relaxing the tissue (skipped if
-    ``relaxed``). The index refers to the relaxed tissue (T1s may renumber edges)."""
+                 n_steps: int = DEFAULT_STEPS, fire: FIRE = BARRIER_FIRE,
+                 anneal: Anneal = TABLE_ANNEAL, seed: int | None = None) -> BarrierProfile:
+    """Barrier of edge ``index`` of ``tissue.edges()`` after annealing and relaxing the
+    tissue (:func:`relax`; skipped if ``relaxed``). The index refers to the relaxed tissue
+    (T1s may renumber edges). ``converged`` needs the relaxation converged too."""
+    ok = True
     if not relaxed:
-        r = minimize(tissue, model, fire)
-        tissue, e0 = r.tissue, r.energy
+        r = relax(tissue, model, fire, anneal, seed)
+        tissue, e0, ok = r.tissue, r.energy, r.converged
     else:
         e0 = None
     table = edge_table(tissue)
@@ -181,14 +192,18 @@ def edge_barrier(tissue: Tissue, model: VertexModel, index: int, *, relaxed: boo
     k = int(table.classes[index])
     if k < 0:
         raise ConfigError(f"edge: edge {index} does not have four distinct cells")
-    return shrink_edge(tissue, model, tuple(table.vertices[index]), n_steps=n_steps,
-                       fire=fire, e0=e0, class_name=CLASS_NAMES[k])
+    p = shrink_edge(tissue, model, tuple(table.vertices[index]), n_steps=n_steps,
+                    fire=fire, e0=e0, class_name=CLASS_NAMES[k])
+    p.converged = p.converged and ok
+    return p
 
 
 @dataclass
 class ClassSample:
-    """Barriers of many edges of one class: ``barriers``, their ``mean`` and standard
-    error ``se``, the ``profiles``, and the number of tissues used."""
+    """Barriers of many edges of one class: ``barriers`` of the converged profiles (the
+    relaxed tissue and the final minimization both converged), their ``mean`` and
+    standard error ``se``, every profile in ``profiles``, ``n_unconverged`` profiles left
+    out, and the number of tissues used."""
 
     class_name: str
     barriers: np.ndarray
@@ -198,54 +213,61 @@ class ClassSample:
 
     @property
     def mean(self) -> float:
-        return float(self.barriers.mean())
+        return float(self.barriers.mean()) if self.barriers.size else float("nan")
 
     @property
     def se(self) -> float:
         n = self.barriers.size
         return float(self.barriers.std(ddof=1) / np.sqrt(n)) if n > 1 else float("nan")
 
+    @property
+    def converged_fraction(self) -> float:
+        return self.barriers.size / max(1, len(self.profiles))
+
     def as_dict(self, profiles: bool = False) -> dict:
-        d = {"class": self.class_name, "n_edges": int(self.barriers.size), "mean": self.mean,
-             "se": self.se, "n_tissues": self.n_tissues, "n_unconverged": self.n_unconverged}
+        d = {"class": self.class_name, "n_edges": len(self.profiles),
+             "n_converged": int(self.barriers.size), "n_unconverged": self.n_unconverged,
+             "converged_fraction": self.converged_fraction, "mean": self.mean, "se": self.se,
+             "n_tissues": self.n_tissues}
         if profiles:
             d["profiles"] = [p.as_dict()["profile"] for p in self.profiles]
         return d
 
 
 def _tissue_barriers(args) -> tuple[list, int]:
-    """Relax tissue ``t`` (or a random one from ``seeds``) and shrink, in a seeded random
-    order, every edge of class ``k`` it has, up to ``cap``: ``(profiles, 1)``."""
-    model, name, k, t, seeds, n_cells, cap, n_steps, fire = args
+    """Anneal and relax tissue ``t`` (or a random one from ``seeds``) and shrink, in a
+    seeded random order, every edge of class ``k`` it has, up to ``cap``: ``(profiles, 1)``."""
+    model, name, k, t, seeds, n_cells, cap, n_steps, fire, anneal = args
     from .build import assign_types, random_tissue
 
+    s1, s2, s3 = seeds
     if t is None:
-        s1, s2, s3 = seeds
         t = assign_types(random_tissue(n_cells, seed=s1), "random", seed=s2)
-    else:
-        s3 = seeds[2]
-    r = minimize(t, model, fire)
+    r = relax(t, model, fire, anneal, seed=s1 ^ s3)
     table = edge_table(r.tissue)
     idx = np.flatnonzero(table.classes == k)
     np.random.default_rng(s3).shuffle(idx)
-    return [shrink_edge(r.tissue, model, tuple(table.vertices[e]), n_steps=n_steps, fire=fire,
-                        e0=r.energy, class_name=name) for e in idx[:cap]], 1
+    profiles = [shrink_edge(r.tissue, model, tuple(table.vertices[e]), n_steps=n_steps,
+                            fire=fire, e0=r.energy, class_name=name) for e in idx[:cap]]
+    for p in profiles:
+        p.converged = p.converged and r.converged
+    return profiles, 1
 
 
 def sample_class(model: VertexModel, name: str, n_edges: int = 250, *, n_cells: int = 80,
                  seed: int = 0, tissue: Tissue | None = None, max_tissues: int = 1000,
                  n_steps: int = DEFAULT_STEPS, fire: FIRE = BARRIER_FIRE,
-                 workers: int = 1) -> ClassSample:
+                 anneal: Anneal = TABLE_ANNEAL, workers: int = 1) -> ClassSample:
     """Barriers of ``n_edges`` random edges of class ``name``.
 
-    With ``tissue`` given, edges come from that one tissue (relaxed first; at most as many
-    as it has). Otherwise from fresh random tissues of ``n_cells`` cells with random 50:50
-    types (as in the paper: N = 80, 250 edges), each relaxed with FIRE, until ``n_edges``
-    are done. Tissue ``m`` is built from the seeds ``SeedSequence(seed).spawn(...)[m]``, and
-    its class edges are taken in a seeded random order, so the result does not depend on
-    ``workers`` (spawned processes that each take whole tissues, consumed in order; the
-    last tissues in flight may be computed and dropped). A class absent from every tissue
-    tried raises :class:`ConfigError`.
+    With ``tissue`` given, edges come from that one tissue (annealed and relaxed first; at
+    most as many as it has). Otherwise from fresh random tissues of ``n_cells`` cells with
+    random 50:50 types (as in the paper: N = 80, 250 edges), each annealed and relaxed
+    (:func:`relax`), until ``n_edges`` are done. Tissue ``m`` is built from the seeds
+    ``SeedSequence(seed).spawn(...)[m]``, and its class edges are taken in a seeded random
+    order, so the result does not depend on ``workers`` (spawned processes that each take
+    whole tissues, consumed in order; the last tissues in flight may be computed and
+    dropped). A class absent from every tissue tried raises :class:`ConfigError`.
     """
     k = class_index(name)
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
@@ -255,7 +277,7 @@ def sample_class(model: VertexModel, name: str, n_edges: int = 250, *, n_cells: 
 
     def task(m: int, cap: int) -> tuple:
         seeds = tuple(int(x) for x in children[m].generate_state(3) & 0x7FFFFFFF)
-        return (model, name, k, tissue, seeds, n_cells, cap, n_steps, fire)
+        return (model, name, k, tissue, seeds, n_cells, cap, n_steps, fire, anneal)
 
     profiles: list = []
     n_t = 0
@@ -285,7 +307,7 @@ def sample_class(model: VertexModel, name: str, n_edges: int = 250, *, n_cells: 
     if not profiles:
         where = "the tissue" if tissue is not None else f"{n_t} random tissues"
         raise ConfigError(f"class: no edge of class {name!r} in {where}")
-    barriers = np.array([p.barrier for p in profiles])
+    barriers = np.array([p.barrier for p in profiles if p.converged])
     n_bad = sum(not p.converged for p in profiles)
     return ClassSample(name, barriers, profiles, n_t, n_bad)
 
@@ -305,7 +327,9 @@ def differential_barrier(s_av: float, delta: float, *, role: str = "end", n_edge
     plus, minus = (a, b) if delta >= 0 else (b, a)
     return {"delta": delta, "role": role, "eb_plus": plus.mean, "se_plus": plus.se,
             "eb_minus": minus.mean, "se_minus": minus.se,
-            "delta_eb": plus.mean - minus.mean, "se": float(np.hypot(plus.se, minus.se))}
+            "delta_eb": plus.mean - minus.mean, "se": float(np.hypot(plus.se, minus.se)),
+            "n_converged": int(plus.barriers.size + minus.barriers.size),
+            "n_profiles": len(plus.profiles) + len(minus.profiles)}
 
 
 # ---------------------------------------------------------------- symmetric four-cell cluster
@@ -438,4 +462,4 @@ def plot_map(values, x, y, path, *, xlabel: str, ylabel: str, title: str = "") -
 __all__ = ["CLASS_NAMES", "HEX_EDGE", "ZERO_LENGTH", "BarrierProfile", "ClassSample",
            "EdgeTable", "differential_barrier", "edge_barrier", "edge_table",
            "four_cell_area_map", "four_cell_barrier", "four_cell_cluster", "four_cell_map",
-           "sample_class", "shrink_edge", "signed_disparity"]
+           "relax", "sample_class", "shrink_edge", "signed_disparity"]

@@ -1,10 +1,13 @@
 """Sorted versus mixed zero-temperature energies (paper Fig. 4, Table S3).
 
 For each realization a random periodic Voronoi tessellation of ``N`` cells is built once
-and minimized with FIRE twice: with sorted halves (cells whose centroid lies in the left
-half of the box are type 0) and with random 50:50 types. The per-realization ratio
-``E_s / E_m`` is reported with its mean, standard deviation (the spread) and standard
-error, together with the ratio of the mean energies. The paper scans ``Delta`` at
+and given sorted halves (cells whose centroid lies in the left half of the box are type 0)
+and random 50:50 types; each is annealed (Brownian dynamics at T = 0.01, Table S3; the
+sorted one only while it stays sorted, :mod:`vertexmix.anneal`) and minimized with FIRE.
+Reported: the ratio of the ensemble means ``<E_s>/<E_m>`` and the paired difference
+``<E_s - E_m>``, each with its standard error, over the realizations whose two
+minimizations converged; the mean of the per-tiling ratios only as a secondary number (it
+is dominated by near-zero denominators). The paper scans ``Delta`` at
 ``s_av = 3.85, Ka = 100`` and ``alpha`` at ``s0 = 3.85, Ka = 1``, N = 100, 400, 900,
 250 realizations, at most 1e5 FIRE steps, ``l_c = 0.04``.
 """
@@ -12,65 +15,109 @@ error, together with the ratio of the mean energies. The paper scans ``Delta`` a
 from __future__ import annotations
 
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
+from .anneal import TABLE_ANNEAL, Anneal, anneal
 from .minimize import FIRE
 from .model import VertexModel
 
-LANDSCAPE_FIRE = FIRE(tol=1e-12, max_steps=100_000)
-"""The paper stops at max |F| < 1e-13; at Ka = 100 and N >= 400 the force rounding floor is
-close to that, so the default here is 1e-12 (energy change far below 1e-12)."""
+LANDSCAPE_FIRE = FIRE(tol=1e-13, max_steps=100_000)
+"""Table S3: max |F| < 1e-13 (raised to the rounding floor where that is higher,
+:func:`vertexmix.minimize.force_floor`), at most 1e5 steps."""
 
 
 @dataclass
 class SortedMixed:
-    """Energies of ``n`` realizations: ``e_sorted``, ``e_mixed`` (arrays), and how many of
-    the minimizations converged (``converged``, out of ``2 n``)."""
+    """Energies of ``n`` realizations (arrays): ``e_sorted``, ``e_mixed``, whether each
+    minimization converged (``ok_sorted``, ``ok_mixed``), the DP of the sorted state after
+    annealing (``dp_sorted``) and the time it was annealed (``anneal_sorted``, tau; less
+    than asked when it stopped staying sorted, :mod:`vertexmix.anneal`; the mixed state is
+    annealed as long, with the same noise)."""
 
     model: VertexModel
     n_cells: int
     e_sorted: np.ndarray
     e_mixed: np.ndarray
-    converged: int
+    ok_sorted: np.ndarray
+    ok_mixed: np.ndarray
+    dp_sorted: np.ndarray
+    anneal_sorted: np.ndarray
+    anneal: Anneal = TABLE_ANNEAL
 
     @property
-    def ratios(self) -> np.ndarray:
-        return self.e_sorted / self.e_mixed
+    def used(self) -> np.ndarray:
+        """Realizations whose two minimizations both converged (the others are left out)."""
+        return self.ok_sorted & self.ok_mixed
 
     def summary(self) -> dict:
-        r = self.ratios
-        n = r.size
-        return {"n_cells": self.n_cells, "realizations": n,
-                "ratio_mean": float(r.mean()), "ratio_std": float(r.std(ddof=1)) if n > 1 else 0.0,
-                "ratio_se": float(r.std(ddof=1) / np.sqrt(n)) if n > 1 else 0.0,
-                "ratio_of_means": float(self.e_sorted.mean() / self.e_mixed.mean()),
-                "e_sorted_mean": float(self.e_sorted.mean()),
-                "e_mixed_mean": float(self.e_mixed.mean()),
-                "converged": self.converged, "minimizations": 2 * n}
+        """Ratio of the ensemble means ``<E_s>/<E_m>`` and the paired difference
+        ``<E_s - E_m>`` with standard errors (the ratio's by the delta method over the
+        pairs); the mean of the per-tiling ratios as a secondary number. Only realizations
+        with both minimizations converged are used."""
+        u = self.used
+        es, em = self.e_sorted[u], self.e_mixed[u]
+        n = int(u.sum())
+        out = {"n_cells": self.n_cells, "realizations": int(u.size), "n_used": n,
+               "converged": int(self.ok_sorted.sum() + self.ok_mixed.sum()),
+               "minimizations": 2 * int(u.size),
+               "converged_fraction": float((self.ok_sorted.sum() + self.ok_mixed.sum())
+                                           / max(1, 2 * u.size)),
+               **self.anneal.as_dict(self.model),
+               "anneal_sorted_mean": float(self.anneal_sorted.mean()),
+               "dp_sorted_mean": float(self.dp_sorted.mean())}
+        nan = float("nan")
+        if n == 0:
+            return {**out, "ratio_of_means": nan, "ratio_of_means_se": nan,
+                    "diff_mean": nan, "diff_se": nan, "e_sorted_mean": nan,
+                    "e_mixed_mean": nan, "ratio_mean": nan, "ratio_se": nan}
+        ms, mm = float(es.mean()), float(em.mean())
+        diff = es - em
+        ratio = ms / mm
+        if n > 1:
+            # delta method: var(ms/mm) = (var_s - 2 R cov + R^2 var_m) / (n mm^2)
+            c = np.cov(es, em, ddof=1)
+            var = (c[0, 0] - 2 * ratio * c[0, 1] + ratio**2 * c[1, 1]) / (n * mm**2)
+            ratio_se, diff_se = float(np.sqrt(max(var, 0.0))), float(diff.std(ddof=1) / np.sqrt(n))
+            per = es / em
+            per_se = float(per.std(ddof=1) / np.sqrt(n))
+        else:
+            ratio_se = diff_se = per_se = nan
+            per = es / em
+        return {**out, "ratio_of_means": ratio, "ratio_of_means_se": ratio_se,
+                "diff_mean": float(diff.mean()), "diff_se": diff_se,
+                "e_sorted_mean": ms, "e_mixed_mean": mm,
+                "ratio_mean": float(per.mean()), "ratio_se": per_se}
 
 
-def _one(args) -> tuple[float, float, int]:
-    model, n_cells, seed, fire = args
+def _one(args) -> tuple:
+    model, n_cells, seed, fire, params = args
     from .build import assign_types, random_tissue
     from .minimize import minimize
 
-    s_tissue, s_types = np.random.SeedSequence(seed).generate_state(2)
+    s_tissue, s_types, s_noise = np.random.SeedSequence(seed).generate_state(3)
     t = random_tissue(n_cells, seed=int(s_tissue))
-    rs = minimize(assign_types(t, "sorted"), model, fire)
-    rm = minimize(assign_types(t, "random", seed=int(s_types)), model, fire)
-    return rs.energy, rm.energy, int(rs.converged) + int(rm.converged)
+    # the same noise and annealing time for both states (with identical types they
+    # give the same minimum exactly), the time being how long the sorted one stayed sorted
+    a_s = anneal(assign_types(t, "sorted"), model, params, seed=int(s_noise), keep_sorted=True)
+    a_m = anneal(assign_types(t, "random", seed=int(s_types)), model,
+                 replace(params, time=a_s.time), seed=int(s_noise))
+    rs = minimize(a_s.tissue, model, fire)
+    rm = minimize(a_m.tissue, model, fire)
+    return rs.energy, rm.energy, rs.converged, rm.converged, a_s.dp_after, a_s.time
 
 
 def sorted_vs_mixed(model: VertexModel, n_cells: int = 400, n_realizations: int = 250, *,
-                    seed: int = 0, fire: FIRE = LANDSCAPE_FIRE, workers: int = 1) -> SortedMixed:
-    """Minimize ``n_realizations`` tessellations sorted and mixed (module doc).
+                    seed: int = 0, fire: FIRE = LANDSCAPE_FIRE, anneal: Anneal = TABLE_ANNEAL,
+                    workers: int = 1) -> SortedMixed:
+    """Anneal and minimize ``n_realizations`` tessellations sorted and mixed (module doc).
 
     Realization ``k`` uses seed ``(seed, k)``, so results do not depend on ``workers``
     (processes started with ``spawn``; numba threads do not survive ``fork``).
     """
-    tasks = [(model, int(n_cells), [int(seed), k], fire) for k in range(int(n_realizations))]
+    tasks = [(model, int(n_cells), [int(seed), k], fire, anneal)
+             for k in range(int(n_realizations))]
     if workers > 1:
         import multiprocessing as mp
 
@@ -78,8 +125,9 @@ def sorted_vs_mixed(model: VertexModel, n_cells: int = 400, n_realizations: int 
             out = list(ex.map(_one, tasks))
     else:
         out = [_one(t) for t in tasks]
-    es, em, ok = (np.array(x) for x in zip(*out, strict=True))
-    return SortedMixed(model, int(n_cells), es, em, int(ok.sum()))
+    es, em, oks, okm, dps, ts = (np.array(x) for x in zip(*out, strict=True))
+    return SortedMixed(model, int(n_cells), es, em, oks.astype(bool), okm.astype(bool), dps,
+                       ts, anneal)
 
 
 def ratio_vs_delta(deltas, *, s_av: float = 3.85, ka: float = 100.0, n_cells: int = 400,
@@ -105,7 +153,7 @@ def ratio_vs_alpha(alphas, *, s0: float = 3.85, ka: float = 1.0, n_cells: int = 
 
 
 def plot_ratios(rows: list[dict], path, *, key: str) -> None:
-    """PNG of ``E_s/E_m`` (mean, error bars: standard deviation) against ``key``
+    """PNG of ``<E_s>/<E_m>`` (error bars: two standard errors) against ``key``
     (``"delta"`` or ``"alpha"``), one curve per ``n_cells``."""
     import matplotlib
 
@@ -117,12 +165,12 @@ def plot_ratios(rows: list[dict], path, *, key: str) -> None:
     fig, ax = plt.subplots(figsize=(4.5, 3.5))
     for n in sorted({r["n_cells"] for r in rows}):
         sel = [r for r in rows if r["n_cells"] == n]
-        ax.errorbar([r[key] for r in sel], [r["ratio_mean"] for r in sel],
-                    yerr=[r["ratio_std"] for r in sel], marker="o", ms=4, capsize=3,
-                    label=f"N = {n}")
+        ax.errorbar([r[key] for r in sel], [r["ratio_of_means"] for r in sel],
+                    yerr=[2 * r["ratio_of_means_se"] for r in sel], marker="o", ms=4,
+                    capsize=3, label=f"N = {n}")
     ax.axhline(1.0, color="0.5", lw=0.7, ls="--")
     ax.set_xlabel({"delta": "shape disparity Delta", "alpha": "area ratio alpha"}.get(key, key))
-    ax.set_ylabel("E_s / E_m")
+    ax.set_ylabel("<E_s> / <E_m>  (+- 2 SE)")
     ax.legend(fontsize=8)
     fig.tight_layout()
     savefig(fig, path, dpi=150)

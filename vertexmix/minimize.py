@@ -38,11 +38,11 @@ import numba as nb
 import numpy as np
 
 from .energy import EnergyKernelInputs, accumulate_forces
-from .errors import ConfigError
+from .errors import ConfigError, SimulationError
 from .geometry import min_image, wrap
 from .model import _number
 from .tissue import Tissue
-from .topology import T1_NEW_LENGTH_FACTOR, apply_t1s
+from .topology import T1_NEW_LENGTH_FACTOR, t1_cells, t1_execute
 
 ZERO_LENGTH = 1e-12
 """Length used for a held edge asked to be 0 (the 4-fold vertex), in units of sqrt(<A0>)."""
@@ -51,6 +51,13 @@ ROTATION_LENGTH = 0.01
 """Below this held length the orientation's inertia stops shrinking with ``l``: the
 rotation freezes as ``l -> 0``, where the energy no longer depends on it (and the force
 across a nearly zero-length edge is dominated by rounding of its unit vector)."""
+
+FLIP_LIMIT = 20
+"""T1s on the same four cells allowed in one minimization; the next one is a flip-flop
+and ends as a four-fold vertex (module doc)."""
+
+FLOOR_FACTOR = 8.0
+"""Safety factor of :func:`force_floor` (module doc; calibrated in docs/landscape.md)."""
 
 
 @dataclass(frozen=True)
@@ -104,8 +111,9 @@ class FIRE:
 class MinimizeResult:
     """Outcome of a minimization: the relaxed ``tissue`` (a new object), its ``energy``,
     the largest (constrained) vertex force ``max_force``, ``steps`` taken, ``converged``
-    (``max_force < tol``), ``t1_count`` T1s done, ``bad_cell`` (>= 0 if a cell inverted: the
-    result is then unusable)."""
+    (``max_force < tol``), ``t1_count`` T1s done, ``four_fold`` flip-flops ended as
+    four-fold vertices (module doc) and ``tol``, the force tolerance applied (the larger
+    of ``FIRE.tol`` and :func:`force_floor`)."""
 
     tissue: Tissue
     energy: float
@@ -113,55 +121,116 @@ class MinimizeResult:
     steps: int
     converged: bool
     t1_count: int
-    bad_cell: int = -1
+    four_fold: int
+    tol: float
+
+    def as_dict(self) -> dict:
+        """The numbers of the result (not the tissue)."""
+        return {"energy": self.energy, "max_force": self.max_force, "steps": self.steps,
+                "converged": self.converged, "t1_count": self.t1_count,
+                "four_fold": self.four_fold, "tol_applied": self.tol}
 
 
 @nb.njit(cache=True)
-def _held_drop(candidates, n_short, cell_vertices, cell_nverts, hi, hj):
-    """Remove T1 candidates that touch vertex ``hi`` or ``hj``; return the new count."""
+def _touches_held(candidate, cell_vertices, cell_nverts, held, n_held):
+    """Whether the short edge ``candidate`` shares a vertex with a held edge."""
     max_sides = cell_vertices.shape[1]
-    m = 0
-    for s in range(n_short):
-        c = candidates[s] // max_sides
-        k = candidates[s] % max_sides
-        a = cell_vertices[c, k]
-        b = cell_vertices[c, (k + 1) % cell_nverts[c]]
-        if a == hi or a == hj or b == hi or b == hj:
+    c = candidate // max_sides
+    k = candidate % max_sides
+    a = cell_vertices[c, k]
+    b = cell_vertices[c, (k + 1) % cell_nverts[c]]
+    for h in range(n_held):
+        if a == held[h, 0] or a == held[h, 1] or b == held[h, 0] or b == held[h, 1]:
+            return True
+    return False
+
+
+@nb.njit(cache=True)
+def _count_t1(history, n_hist, four):
+    """Count a T1 on the sorted cell quadruple ``four`` in ``history`` (rows: four cells
+    and a count); returns ``(count including this one, n_hist)``."""
+    for h in range(n_hist):
+        if (history[h, 0] == four[0] and history[h, 1] == four[1]
+                and history[h, 2] == four[2] and history[h, 3] == four[3]):
+            history[h, 4] += 1
+            return history[h, 4], n_hist
+    if n_hist < history.shape[0]:
+        history[n_hist, :4] = four
+        history[n_hist, 4] = 1
+        n_hist += 1
+    return 1, n_hist
+
+
+@nb.njit(cache=True)
+def _hold(held, held_len, hstate, h, i, j, length, positions, box):
+    """Make edge ``(i, j)`` held edge ``h`` at ``length``: its midpoint and orientation
+    from the current positions, zero generalised velocity."""
+    held[h, 0] = i
+    held[h, 1] = j
+    held_len[h] = length
+    dx = min_image(positions[j, 0] - positions[i, 0], box[0])
+    dy = min_image(positions[j, 1] - positions[i, 1], box[1])
+    hstate[h, 0] = positions[i, 0] + 0.5 * dx  # midpoint
+    hstate[h, 1] = positions[i, 1] + 0.5 * dy
+    hstate[h, 2] = math.atan2(dy, dx)  # theta
+    hstate[h, 3] = 0.0  # midpoint velocity, angular velocity
+    hstate[h, 4] = 0.0
+    hstate[h, 5] = 0.0
+
+
+@nb.njit(cache=True)
+def _fire_t1s(candidates, n_short, positions, cell_vertices, cell_nverts, vertex_cells, box,
+              new_length, stamps, step, held, held_len, hstate, n_held, history, n_hist):
+    """The T1s of one FIRE step (as :func:`vertexmix.topology.apply_t1s`), skipping short
+    edges that touch a held edge. A T1 on four cells that already did one in this
+    minimization (a flip-flop) is not done: the edge is held at :data:`ZERO_LENGTH`, the
+    four-fold vertex, instead. Returns ``(t1s, n_held, n_hist)``."""
+    done = 0
+    four = np.empty(4, dtype=np.int64)
+    for m in range(n_short):
+        if _touches_held(candidates[m], cell_vertices, cell_nverts, held, n_held):
             continue
-        candidates[m] = candidates[s]
-        m += 1
-    return m
+        u, d, left, right, i, j = t1_cells(candidates[m], cell_vertices, cell_nverts,
+                                           vertex_cells, stamps, step)
+        if u < 0:
+            continue
+        four[0], four[1], four[2], four[3] = u, d, left, right
+        four.sort()
+        count, n_hist = _count_t1(history, n_hist, four)
+        if count > FLIP_LIMIT and n_held < held.shape[0]:
+            _hold(held, held_len, hstate, n_held, i, j, ZERO_LENGTH, positions, box)
+            n_held += 1
+            continue
+        if t1_execute(u, d, left, right, i, j, positions, cell_vertices, cell_nverts,
+                      vertex_cells, box, new_length):
+            stamps[u] = step
+            stamps[d] = step
+            stamps[left] = step
+            stamps[right] = step
+            done += 1
+    return done, n_held, n_hist
 
 
 @nb.njit(cache=True)
 def fire_kernel(
     positions, cell_vertices, cell_nverts, vertex_cells, cell_types, cell_a0, cell_p0,
     ka, kp, gamma, box, dt_start, dt_max, n_min, f_inc, f_dec, alpha_start, f_alpha,
-    tol, max_steps, l_c, hi, hj, held_length, forces, vel, candidates, stamps, step0,
+    tol, max_steps, l_c, held, held_len, n_held, forces, vel, candidates, stamps, history,
 ):
-    """Minimize in place. ``hi < 0``: no held edge. Returns
-    ``(energy, max_force, steps, t1_done, bad_cell)``."""
+    """Minimize in place (module doc). ``held[:n_held]`` are the edges held from the
+    start (vertex pairs, lengths ``held_len``); rows beyond take the four-fold vertices
+    of flip-flops. Returns ``(energy, max_force, steps, t1_done, bad_cell, n_held)``."""
     nv = positions.shape[0]
     new_length = T1_NEW_LENGTH_FACTOR * l_c
-    held = hi >= 0
-    half_l = 0.5 * held_length
-    mx = 0.0
-    my = 0.0
-    theta = 0.0
-    vmx = 0.0
-    vmy = 0.0
-    omega = 0.0
-    inertia = 0.5 * max(held_length, ROTATION_LENGTH)
-    if held:
-        dx = min_image(positions[hj, 0] - positions[hi, 0], box[0])
-        dy = min_image(positions[hj, 1] - positions[hi, 1], box[1])
-        theta = math.atan2(dy, dx)
-        mx = positions[hi, 0] + 0.5 * dx
-        my = positions[hi, 1] + 0.5 * dy
+    hstate = np.zeros((held.shape[0], 6))  # mx, my, theta, vmx, vmy, omega
+    hforce = np.zeros((held.shape[0], 3))  # fmx, fmy, q / inertia
+    for h in range(n_held):
+        _hold(held, held_len, hstate, h, held[h, 0], held[h, 1], held_len[h], positions, box)
     dt = dt_start
     alpha = alpha_start
     n_pos = 0
     t1_done = 0
+    n_hist = 0
     for v in range(nv):
         vel[v, 0] = 0.0
         vel[v, 1] = 0.0
@@ -169,66 +238,79 @@ def fire_kernel(
     fmax = np.inf
     step = 0
     while True:
-        if held:  # place the held pair from (m, theta)
-            cx = math.cos(theta)
-            cy = math.sin(theta)
-            positions[hi, 0] = wrap(mx - half_l * cx, box[0])
-            positions[hi, 1] = wrap(my - half_l * cy, box[1])
-            positions[hj, 0] = wrap(mx + half_l * cx, box[0])
-            positions[hj, 1] = wrap(my + half_l * cy, box[1])
+        for h in range(n_held):  # place the held pairs from (m, theta)
+            i, j = held[h, 0], held[h, 1]
+            half_l = 0.5 * held_len[h]
+            cx = math.cos(hstate[h, 2])
+            cy = math.sin(hstate[h, 2])
+            positions[i, 0] = wrap(hstate[h, 0] - half_l * cx, box[0])
+            positions[i, 1] = wrap(hstate[h, 1] - half_l * cy, box[1])
+            positions[j, 0] = wrap(hstate[h, 0] + half_l * cx, box[0])
+            positions[j, 1] = wrap(hstate[h, 1] + half_l * cy, box[1])
         energy, n_short, bad = accumulate_forces(
             positions, cell_vertices, cell_nverts, vertex_cells, cell_types, cell_a0, cell_p0,
             ka, kp, gamma, box, forces, l_c, candidates,
         )
         if bad >= 0:
-            return energy, np.inf, step, t1_done, bad
-        if n_short > 0 and held:
-            n_short = _held_drop(candidates, n_short, cell_vertices, cell_nverts, hi, hj)
+            return energy, np.inf, step, t1_done, bad, n_held
         if n_short > 0:
-            done = apply_t1s(candidates, n_short, positions, cell_vertices, cell_nverts,
-                             vertex_cells, box, new_length, stamps, step0 + step)
-            if done > 0:
+            before = n_held
+            done, n_held, n_hist = _fire_t1s(
+                candidates, n_short, positions, cell_vertices, cell_nverts, vertex_cells, box,
+                new_length, stamps, step, held, held_len, hstate, n_held, history, n_hist)
+            if done > 0 or n_held > before:
                 t1_done += done
+                for h in range(n_held):  # a new four-fold vertex moved its pair
+                    i, j = held[h, 0], held[h, 1]
+                    half_l = 0.5 * held_len[h]
+                    cx = math.cos(hstate[h, 2])
+                    cy = math.sin(hstate[h, 2])
+                    positions[i, 0] = wrap(hstate[h, 0] - half_l * cx, box[0])
+                    positions[i, 1] = wrap(hstate[h, 1] - half_l * cy, box[1])
+                    positions[j, 0] = wrap(hstate[h, 0] + half_l * cx, box[0])
+                    positions[j, 1] = wrap(hstate[h, 1] + half_l * cy, box[1])
                 energy, n_short, bad = accumulate_forces(
                     positions, cell_vertices, cell_nverts, vertex_cells, cell_types, cell_a0,
                     cell_p0, ka, kp, gamma, box, forces, 0.0, candidates,
                 )
                 if bad >= 0:
-                    return energy, np.inf, step, t1_done, bad
+                    return energy, np.inf, step, t1_done, bad, n_held
                 for v in range(nv):
                     vel[v, 0] = 0.0
                     vel[v, 1] = 0.0
-                vmx = vmy = omega = 0.0
+                for h in range(n_held):
+                    hstate[h, 3] = hstate[h, 4] = hstate[h, 5] = 0.0
                 alpha = alpha_start
                 n_pos = 0
-        # generalised forces of the held pair; zero the Cartesian ones
-        fmx = fmy = q = aq = rel = 0.0
-        if held:
-            nx = -math.sin(theta)
-            ny = math.cos(theta)
-            fmx = forces[hi, 0] + forces[hj, 0]
-            fmy = forces[hi, 1] + forces[hj, 1]
-            rel = (forces[hj, 0] - forces[hi, 0]) * nx + (forces[hj, 1] - forces[hi, 1]) * ny
-            q = half_l * rel
-            aq = q / inertia
-            forces[hi, 0] = 0.0
-            forces[hi, 1] = 0.0
-            forces[hj, 0] = 0.0
-            forces[hj, 1] = 0.0
-        # convergence test on the largest (constrained) vertex force
+        # generalised forces of the held pairs; zero the Cartesian ones
         f2max = 0.0
-        for v in range(nv):
-            f2 = forces[v, 0] * forces[v, 0] + forces[v, 1] * forces[v, 1]
+        for h in range(n_held):
+            i, j = held[h, 0], held[h, 1]
+            nx = -math.sin(hstate[h, 2])
+            ny = math.cos(hstate[h, 2])
+            hforce[h, 0] = forces[i, 0] + forces[j, 0]
+            hforce[h, 1] = forces[i, 1] + forces[j, 1]
+            rel = (forces[j, 0] - forces[i, 0]) * nx + (forces[j, 1] - forces[i, 1]) * ny
+            inertia = 0.5 * max(held_len[h], ROTATION_LENGTH)
+            # a four-fold vertex (l = ZERO_LENGTH) is a point: its orientation is no
+            # degree of freedom (the energy depends on it by O(l |F|) ~ 1e-12)
+            hforce[h, 2] = 0.5 * held_len[h] * rel / inertia if held_len[h] > ZERO_LENGTH else 0.0
+            for q in (i, j):
+                forces[q, 0] = 0.0
+                forces[q, 1] = 0.0
+            f2 = 0.25 * (hforce[h, 0] ** 2 + hforce[h, 1] ** 2) + 0.25 * hforce[h, 2] ** 2
             if f2 > f2max:
                 f2max = f2
-        if held:
-            f2 = 0.25 * (fmx * fmx + fmy * fmy) + 0.25 * aq * aq
+        # convergence test on the largest (constrained) vertex force
+        for v in range(nv):
+            f2 = forces[v, 0] * forces[v, 0] + forces[v, 1] * forces[v, 1]
             if f2 > f2max:
                 f2max = f2
         fmax = math.sqrt(f2max)
         if fmax < tol or step >= max_steps:
             break
-        # FIRE mixing on the generalised velocity (v, v_m, omega)
+        # FIRE mixing on the generalised velocity (v, v_m, omega); the generalised force
+        # of a rotation is Q = I * (q / I), so F.v = I aq omega and |F|^2 -> I aq^2 below
         power = 0.0
         v2 = 0.0
         a2 = 0.0
@@ -236,20 +318,22 @@ def fire_kernel(
             power += forces[v, 0] * vel[v, 0] + forces[v, 1] * vel[v, 1]
             v2 += vel[v, 0] * vel[v, 0] + vel[v, 1] * vel[v, 1]
             a2 += forces[v, 0] * forces[v, 0] + forces[v, 1] * forces[v, 1]
-        if held:
-            power += fmx * vmx + fmy * vmy + q * omega
-            v2 += vmx * vmx + vmy * vmy + omega * omega
-            a2 += 0.25 * (fmx * fmx + fmy * fmy) + aq * aq
+        for h in range(n_held):
+            inertia = 0.5 * max(held_len[h], ROTATION_LENGTH)
+            power += (hforce[h, 0] * hstate[h, 3] + hforce[h, 1] * hstate[h, 4]
+                      + inertia * hforce[h, 2] * hstate[h, 5])
+            v2 += hstate[h, 3] ** 2 + hstate[h, 4] ** 2 + hstate[h, 5] ** 2
+            a2 += 0.25 * (hforce[h, 0] ** 2 + hforce[h, 1] ** 2) + hforce[h, 2] ** 2
         if power > 0.0:
             scale = alpha * math.sqrt(v2 / a2) if a2 > 0.0 else 0.0
             keep = 1.0 - alpha
             for v in range(nv):
                 vel[v, 0] = keep * vel[v, 0] + scale * forces[v, 0]
                 vel[v, 1] = keep * vel[v, 1] + scale * forces[v, 1]
-            if held:
-                vmx = keep * vmx + scale * 0.5 * fmx
-                vmy = keep * vmy + scale * 0.5 * fmy
-                omega = keep * omega + scale * aq
+            for h in range(n_held):
+                hstate[h, 3] = keep * hstate[h, 3] + scale * 0.5 * hforce[h, 0]
+                hstate[h, 4] = keep * hstate[h, 4] + scale * 0.5 * hforce[h, 1]
+                hstate[h, 5] = keep * hstate[h, 5] + scale * hforce[h, 2]
             n_pos += 1
             if n_pos > n_min:
                 dt = min(dt * f_inc, dt_max)
@@ -261,25 +345,31 @@ def fire_kernel(
             for v in range(nv):
                 vel[v, 0] = 0.0
                 vel[v, 1] = 0.0
-            vmx = vmy = omega = 0.0
+            for h in range(n_held):
+                hstate[h, 3] = hstate[h, 4] = hstate[h, 5] = 0.0
         # semi-implicit Euler step
         for v in range(nv):
             vel[v, 0] += dt * forces[v, 0]
             vel[v, 1] += dt * forces[v, 1]
             positions[v, 0] = wrap(positions[v, 0] + dt * vel[v, 0], box[0])
             positions[v, 1] = wrap(positions[v, 1] + dt * vel[v, 1], box[1])
-        if held:
-            vmx += dt * 0.5 * fmx
-            vmy += dt * 0.5 * fmy
-            omega += dt * aq
-            mx += dt * vmx
-            my += dt * vmy
-            theta += dt * omega
+        for h in range(n_held):
+            hstate[h, 3] += dt * 0.5 * hforce[h, 0]
+            hstate[h, 4] += dt * 0.5 * hforce[h, 1]
+            hstate[h, 5] += dt * hforce[h, 2]
+            hstate[h, 0] += dt * hstate[h, 3]
+            hstate[h, 1] += dt * hstate[h, 4]
+            hstate[h, 2] += dt * hstate[h, 5]
         step += 1
-    if held:
-        mx = wrap(mx, box[0])
-        my = wrap(my, box[1])
-    return energy, fmax, step, t1_done, -1
+    return energy, fmax, step, t1_done, -1, n_held
+
+
+def force_floor(tissue: Tissue, model) -> float:
+    """Smallest largest-vertex force that double precision can resolve in ``tissue``:
+    ``FLOOR_FACTOR * (Ka max(A0) + Kp) * ulp(L)``, with ``ulp(L)`` the spacing of doubles
+    at the box side ``L`` (module doc)."""
+    stiffness = float(model.ka) * float(max(model.a0)) + float(model.kp)
+    return FLOOR_FACTOR * stiffness * float(np.spacing(float(np.max(tissue.box))))
 
 
 def minimize(tissue: Tissue, model, fire: FIRE | None = None, *,
@@ -290,33 +380,44 @@ def minimize(tissue: Tissue, model, fire: FIRE | None = None, *,
     ``held_edge=(i, j)`` (two vertex ids sharing an edge) with ``length=l`` keeps
     ``|r_j - r_i| = l`` (``l = 0`` means :data:`ZERO_LENGTH`); everything else relaxes.
     ``overrides`` replace fields of ``fire`` (``tol=1e-12``...). The input is not changed.
+    Raises :class:`SimulationError` when a cell inverts (a numerical failure).
     """
     fire = (fire or FIRE())
     if overrides:
         fire = fire.replace(**overrides)
     t = tissue.copy()
     p = EnergyKernelInputs(t, model)
-    hi = hj = -1
-    held_l = 0.0
+    capacity = 1 + t.n_cells  # the held edge, then the four-fold vertices of flip-flops
+    held = np.full((capacity, 2), -1, dtype=np.int64)
+    held_len = np.zeros(capacity)
+    n_held = 0
     if held_edge is not None:
         hi, hj = (int(held_edge[0]), int(held_edge[1]))
         check_edge(t, hi, hj)
         if length is None:
             raise ConfigError("length: a held edge needs a length")
-        held_l = _number("length", length, nonnegative=True)
-        held_l = max(held_l, ZERO_LENGTH)
+        held[0] = hi, hj
+        held_len[0] = max(_number("length", length, nonnegative=True), ZERO_LENGTH)
+        n_held = 1
+    tol = max(fire.tol, force_floor(t, model))
     forces = np.empty_like(t.positions)
     vel = np.empty_like(t.positions)
     candidates = np.empty(t.n_cells * t.cell_vertices.shape[1], dtype=np.int64)
     stamps = np.full(t.n_cells, -1, dtype=np.int64)
-    e, fmax, steps, t1s, bad = fire_kernel(
+    history = np.empty((4 * t.n_cells + 1024, 5), dtype=np.int64)
+    e, fmax, steps, t1s, bad, n_final = fire_kernel(
         t.positions, t.cell_vertices, t.cell_nverts, t.vertex_cells, t.cell_types,
         p.cell_a0, p.cell_p0, p.ka, p.kp, p.gamma, t.box, fire.dt_start, fire.dt_max,
-        fire.n_min, fire.f_inc, fire.f_dec, fire.alpha_start, fire.f_alpha, fire.tol,
-        fire.max_steps, fire.l_c, hi, hj, held_l, forces, vel, candidates, stamps, 0,
+        fire.n_min, fire.f_inc, fire.f_dec, fire.alpha_start, fire.f_alpha, tol,
+        fire.max_steps, fire.l_c, held, held_len, n_held, forces, vel, candidates, stamps,
+        history,
     )
-    return MinimizeResult(t, float(e), float(fmax), int(steps),
-                          bool(bad < 0 and fmax < fire.tol), int(t1s), int(bad))
+    if bad >= 0:
+        raise SimulationError(
+            f"minimize: cell {bad} inverted after {steps} FIRE steps (Ka = {model.ka}, "
+            f"dt_max = {fire.dt_max}); the minimization is numerically unstable: lower dt_max")
+    return MinimizeResult(t, float(e), float(fmax), int(steps), bool(fmax < tol), int(t1s),
+                          int(n_final - n_held), tol)
 
 
 def check_edge(tissue: Tissue, i: int, j: int) -> None:

@@ -11,7 +11,14 @@ from fresh random tissues (``--cells``, default 80; or from ``--frame`` only).
 from __future__ import annotations
 
 from .common import add_json_flag, emit
-from .minimize import add_fire_args, add_source_args, fire_from_args, load_tissue_model
+from .minimize import (
+    add_anneal_args,
+    add_fire_args,
+    add_source_args,
+    anneal_from_args,
+    fire_from_args,
+    load_tissue_model,
+)
 
 
 def register(sub) -> None:
@@ -20,7 +27,8 @@ def register(sub) -> None:
     kinds = p.add_subparsers(dest="kind", metavar="KIND", required=True)
     t = kinds.add_parser("tissue", help="shrink one edge, or sample an edge class")
     add_source_args(t)
-    add_fire_args(t, tol=1e-12, max_steps=10_000)
+    add_anneal_args(t)
+    add_fire_args(t)
     sel = t.add_mutually_exclusive_group(required=True)
     sel.add_argument("--edge", type=int, metavar="K", help="edge index (unique edges)")
     sel.add_argument("--class", dest="edge_class", metavar="PP|EE",
@@ -53,7 +61,14 @@ def register(sub) -> None:
     f.set_defaults(func=main_four_cell)
 
 
+MAX_MAP_POINTS = 100
+"""Largest number of points on one axis of a four-cell map (100 x 100 barriers take
+about 12 minutes)."""
+
+
 def _grid(text: str, name: str):
+    import math
+
     import numpy as np
 
     from ..errors import ConfigError
@@ -62,9 +77,12 @@ def _grid(text: str, name: str):
         lo, hi, n = text.split(":")
         lo, hi, n = float(lo), float(hi), int(n)
     except ValueError:
-        raise ConfigError(f"{name}: expected LO:HI:N, got {text!r}") from None
-    if n < 1:
-        raise ConfigError(f"{name}: N must be >= 1, got {n}")
+        raise ConfigError(f"{name}: expected LO:HI:N (N a whole number), got {text!r}") from None
+    if not (math.isfinite(lo) and math.isfinite(hi)):
+        raise ConfigError(f"{name}: LO and HI must be finite, got {text!r}")
+    if not 1 <= n <= MAX_MAP_POINTS:
+        raise ConfigError(f"{name}: N must be 1..{MAX_MAP_POINTS}, got {n} "
+                          f"({n}**2 barriers would be computed)")
     return np.linspace(lo, hi, n)
 
 
@@ -74,28 +92,40 @@ def main_tissue(args) -> int:
     from .. import barriers as B
     from ..errors import ConfigError
 
+    if args.edge_class is not None:
+        given = [f for f, v in (("--fraction", args.cfg_tissue_fraction),
+                                ("--types", args.cfg_tissue_types)) if v is not None]
+        if given:
+            raise ConfigError(f"{given[0]}: --class samples tissues with random 50:50 types "
+                              f"(the paper's); it cannot be combined with {given[0]}")
+        if args.samples < 1:
+            raise ConfigError(f"samples: must be >= 1, got {args.samples}")
+    if args.n_steps < 1:
+        raise ConfigError(f"n-steps: must be >= 1, got {args.n_steps}")
     if args.cfg_tissue_cells is None and not args.frame:
         args.cfg_tissue_cells = "80"
     tissue, model = load_tissue_model(args)
     fire = fire_from_args(args, B.BARRIER_FIRE)
+    params = anneal_from_args(args)
+    params.n_steps(model)  # bounded before anything runs
+    seed = int(args.cfg_run_seed or 1)
     if args.edge is not None:
-        p = B.edge_barrier(tissue, model, args.edge, n_steps=args.n_steps, fire=fire)
-        out = p.as_dict()
+        p = B.edge_barrier(tissue, model, args.edge, n_steps=args.n_steps, fire=fire,
+                           anneal=params, seed=seed)
+        out = {**p.as_dict(), **params.as_dict(model)}
         out["energy_0"] = out.pop("e0")
         if args.png:
             B.plot_profiles([p], args.png, title=f"edge {args.edge}, class {p.class_name}")
         emit(out if args.json else {k: v for k, v in out.items() if k != "profile"},
              args.json, title="T1 barrier")
         return 0
-    if args.samples < 1:
-        raise ConfigError(f"samples: must be >= 1, got {args.samples}")
-    seed = int(args.cfg_run_seed or 1)
     s = B.sample_class(model, args.edge_class, args.samples, n_cells=tissue.n_cells,
                        seed=seed, tissue=tissue if args.frame else None,
-                       n_steps=args.n_steps, fire=fire, workers=args.workers)
+                       n_steps=args.n_steps, fire=fire, anneal=params, workers=args.workers)
     frac = 1.0 - np.arange(args.n_steps + 1) / args.n_steps
-    mean_profile = np.mean([p.energies - p.e0 for p in s.profiles], axis=0)
-    out = {"barrier": s.mean, **s.as_dict(profiles=args.profiles),
+    good = [p.energies - p.e0 for p in s.profiles if p.converged]
+    mean_profile = np.mean(good, axis=0) if good else np.full(frac.size, np.nan)
+    out = {"barrier": s.mean, **s.as_dict(profiles=args.profiles), **params.as_dict(model),
            "signed_disparity": B.signed_disparity(model, args.edge_class),
            "mean_profile": {"length_fraction": frac.tolist(),
                             "energy_minus_e0": mean_profile.tolist()}}
@@ -113,7 +143,20 @@ def main_four_cell(args) -> int:
     from ..errors import ConfigError
 
     kw = {"n_steps": args.n_steps, "ka": args.ka}
+    if args.n_steps < 1:
+        raise ConfigError(f"n-steps: must be >= 1, got {args.n_steps}")
+    if args.map_s0 and args.map_area:
+        raise ConfigError("map-s0: give --map-s0 or --map-area, not both")
     if args.map_s0 or args.map_area:
+        flag = "--map-s0" if args.map_s0 else "--map-area"
+        fixed = [f for f, v in (("--s0", args.s0), ("--s0-pair", args.s0_pair),
+                                ("--s0-other", args.s0_other)) if v is not None]
+        if fixed:
+            raise ConfigError(f"{fixed[0].lstrip('-')}: {flag} varies s0 itself; do not "
+                              f"combine it with {fixed[0]}")
+        if args.map_area and args.a0_ratio != 1.0:
+            raise ConfigError("a0-ratio: --map-area varies the area ratio itself; do not "
+                              "combine it with --a0-ratio")
         if args.map_s0:
             x = _grid(args.map_s0, "map-s0")
             y = x

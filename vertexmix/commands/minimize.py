@@ -1,5 +1,6 @@
-"""``vertexmix minimize [flags | --config FILE | --frame TRAJ.h5:INDEX]``: FIRE to the
-nearest energy minimum (T1s allowed), reporting energy, shape index and convergence."""
+"""``vertexmix minimize [flags | --config FILE | --frame TRAJ.h5:INDEX]``: anneal (Brownian
+dynamics at T = 0.01, ``--anneal TIME``), then FIRE to the nearest energy minimum (T1s
+allowed), reporting energy, shape index and convergence."""
 
 from __future__ import annotations
 
@@ -15,6 +16,21 @@ def add_source_args(p: argparse.ArgumentParser) -> None:
                    help="random seed of the tissue and the types (default 1)")
     p.add_argument("--frame", metavar="TRAJ.h5:INDEX",
                    help="start from frame INDEX of a trajectory (its model is used)")
+
+
+def add_anneal_args(p: argparse.ArgumentParser) -> None:
+    """``--anneal T``: Brownian dynamics at T = 0.01 for T tau before FIRE (0: none)."""
+    from ..anneal import DEFAULT_TEMPERATURE, DEFAULT_TIME
+
+    p.add_argument("--anneal", type=float, default=DEFAULT_TIME, metavar="TIME",
+                   help=f"anneal for TIME tau (Brownian, T = {DEFAULT_TEMPERATURE}) before FIRE "
+                        f"(default {DEFAULT_TIME:g}; 0: minimize the tissue as built)")
+
+
+def anneal_from_args(args):
+    from ..anneal import Anneal
+
+    return Anneal(time=args.anneal)
 
 
 def add_fire_args(p: argparse.ArgumentParser, tol: float = 1e-13,
@@ -62,6 +78,10 @@ def load_tissue_model(args):
         except ValueError:
             raise ConfigError(f"frame: INDEX must be a whole number, got {index!r}") from None
         with Trajectory(path) as traj:
+            n = len(traj)
+            if not -n <= i < n:
+                raise ConfigError(f"frame: {path} has {n} frames (0..{n - 1}, or -{n}..-1), "
+                                  f"no frame {i}")
             return traj.tissue(i), traj.model
     return tissue_model_from_args(args)
 
@@ -70,6 +90,7 @@ def register(sub) -> None:
     p = sub.add_parser("minimize", help="FIRE energy minimization of a tissue",
                        description=__doc__)
     add_source_args(p)
+    add_anneal_args(p)
     add_fire_args(p)
     p.add_argument("--png", metavar="PATH", help="picture of the relaxed tissue")
     add_json_flag(p)
@@ -79,20 +100,18 @@ def register(sub) -> None:
 def main(args) -> int:
     import numpy as np
 
+    from ..anneal import anneal
     from ..geometry import shape_indices
     from ..minimize import minimize
 
     tissue, model = load_tissue_model(args)
-    r = minimize(tissue, model, fire_from_args(args))
-    if r.bad_cell >= 0:
-        from ..errors import SimulationError
-
-        raise SimulationError(f"minimize: cell {r.bad_cell} inverted after {r.steps} steps; "
-                              "try a smaller --dt-max")
+    params, fire = anneal_from_args(args), fire_from_args(args)
+    a = anneal(tissue, model, params, seed=int(args.cfg_run_seed or 1))
+    r = minimize(a.tissue, model, fire)
     summary = {"energy": r.energy, "energy_per_cell": r.energy / r.tissue.n_cells,
                "mean_shape_index": float(np.mean(shape_indices(r.tissue))),
-               "max_force": r.max_force, "converged": r.converged, "steps": r.steps,
-               "t1_count": r.t1_count, "n_cells": r.tissue.n_cells, "tol": args.tol}
+               **r.as_dict(), "n_cells": r.tissue.n_cells, "tol": args.tol,
+               **params.as_dict(model), "anneal_t1_count": a.t1_count}
     if args.png:
         from ..plot import save_snapshot
 

@@ -14,7 +14,7 @@ def register(sub) -> None:
     p = sub.add_parser("tension", help="edge line tensions: map and histograms",
                        description=__doc__.split("\n\n")[0])
     add_source_args(p)
-    add_fire_args(p, tol=1e-12)
+    add_fire_args(p)
     p.add_argument("--no-minimize", action="store_true", help="use the tissue as given")
     p.add_argument("--both", action="store_true",
                    help="sorted and mixed types on the same tessellation")
