@@ -75,6 +75,7 @@ def render_frames(traj, chosen, color_by: str, value_range, size: tuple[int, int
     from .plot import plot_tissue
 
     w, h = size
+    times, steps = traj.times, traj.steps
     fig = plt.figure(figsize=(w / 100, h / 100), dpi=100)
     try:
         for i in chosen:
@@ -82,7 +83,7 @@ def render_frames(traj, chosen, color_by: str, value_range, size: tuple[int, int
             ax = fig.add_axes((0.1, 0.1, 0.8, 0.82))
             tissue = traj.tissue(i)
             values = cell_values(tissue, color_by)
-            title = f"t = {traj.times[i]:.6g}   (step {int(traj.steps[i])})"
+            title = f"t = {times[i]:.6g}   (step {int(steps[i])})"
             plot_tissue(tissue, ax, values=values, cmap=CMAPS.get(color_by, "viridis"),
                         title=title, legend=True)
             if values is not None:
