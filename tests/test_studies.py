@@ -7,6 +7,7 @@ import csv
 import json
 import math
 
+import numpy as np
 import pytest
 
 from vertexmix import studies
@@ -201,3 +202,106 @@ def test_against_paper_never_agrees():
     assert far.holds is False and "disagrees" in far.detail
     assert base.against_paper("c", float("nan"), 0.1, 7.2, 0.2, "d").holds is None
     assert base.combined_se(3.0, 4.0) == pytest.approx(5.0)
+
+
+# ---------------------------------------------------------------- repaired checks can fail
+def test_temperature_vanishing_check_fails_on_a_demixed_run():
+    from vertexmix.studies import temperature
+
+    rows = [{"temperature": t, "dp_excess": e, "dp_excess_sem": 0.003}
+            for t, e in ((0.005, 0.05), (0.01, 0.04), (0.04, 0.0))]
+    falls, vanished = temperature.checks(rows)
+    assert falls.holds is True and vanished.holds is None  # zero: consistent, not proven
+    t01 = dict(rows[1], temperature=0.04)  # a T = 0.01 excess placed at the highest T
+    assert temperature.checks(rows[:2] + [t01])[1].holds is False
+
+
+def test_area_check_fails_when_area_mixtures_demix_like_shape_ones():
+    from vertexmix.studies.area_mixtures import smaller_than_shape
+
+    shape = (0.03, 0.003, 4)
+    assert smaller_than_shape([(0.0, 0.003, 4), (0.005, 0.003, 4)], [1, 2.5], shape,
+                              0.4).holds is True
+    assert smaller_than_shape([(0.0, 0.003, 4), shape], [1, 2.5], shape, 0.4).holds is None
+    assert smaller_than_shape([(0.05, 0.003, 4)], [2.5], shape, 0.4).holds is False
+
+
+def test_deff_map_checks_can_fail():
+    from vertexmix.studies import deff_map
+
+    def row(s, d, k, solid):
+        return {"s_av": s, "delta": d, "kind": k, "s0_1": s - d / 2, "d_eff": 0.03,
+                "d_eff_sem": 0.002, "d_eff_solid_type": solid, "d_eff_solid_type_sem": 0.0002}
+
+    rows = [row(3.85, 0.3, "solid-fluid", 0.002)]  # fluid mixture, solid cells stuck
+    same = {0.0: (3.836, 0.002), 0.3: (3.838, 0.002)}
+    c0, c3, fluidized = deff_map.checks(rows, same, 0.02)
+    assert c0.holds is False  # 3.836 +- 0.002 is not 3.81
+    assert c3.holds is False and "match" in c3.detail
+    assert fluidized.holds is False
+    apart = {0.0: (3.81, 0.002), 0.3: (3.86, 0.002)}
+    c0, c3, fluidized = deff_map.checks([row(3.85, 0.3, "solid-fluid", 0.03)], apart, 0.02)
+    assert c0.holds is None and c3.holds is True and fluidized.holds is True
+
+
+def test_deff_ka_barely_check_fails_when_ka_matters():
+    from vertexmix.studies import deff_ka
+
+    def col(scale):
+        return [{"s0": s, "d_eff": scale * d, "d_eff_sem": 0.02 * scale * d}
+                for s, d in ((3.7, 0.002), (3.95, 0.05))]
+
+    onsets = {1.0: (3.81, 0.005), 100.0: (3.90, 0.005)}
+    near, barely = deff_ka.checks({1.0: col(1.0), 100.0: col(1.0)}, onsets)
+    assert near.holds is False and barely.holds is True
+    assert deff_ka.checks({1.0: col(1.0), 100.0: col(1e3)}, onsets)[1].holds is False
+
+
+def _mixture_row(x, dpe, r, wraps=0.0, xi=1.0):
+    return {"Delta": x, "dp_final": dpe - 0.01, "dp_final_sem": 0.002, "dp_random": -0.01,
+            "dp_excess": dpe, "dp_excess_sem": 0.002, "cluster_radius": r,
+            "cluster_radius_sem": 0.05, "cluster_wraps": wraps, "xi": xi, "xi_sem": 0.05,
+            "xi_over_xi_hlt": xi / 4.0, "xi_over_xi_hlt_sem": 0.02}
+
+
+def test_mixture_checks_hlt_radius_needs_a_droplet_and_bounds_can_fail():
+    from vertexmix.studies.shape_mixtures import _checks
+
+    rows = [_mixture_row(0.1, 0.01, 1.2), _mixture_row(0.4, 0.03, 1.6)]
+    stripe = _mixture_row("", 0.8, float("nan"), wraps=1.0, xi=4.0)
+    out = {c.claim.split(":")[0]: c for c in
+           _checks(rows, stripe, "Delta", (2.5, 0.2), 1.0, +1, +1, None, 400)}
+    hlt = next(c for k, c in out.items() if "HLT droplet" in k)
+    assert hlt.holds is None and "no droplet" in hlt.detail  # NaN R_HLT never passes
+    droplet = _mixture_row("", 0.8, 7.2, wraps=0.0, xi=4.5)
+    big = [_mixture_row(0.1, 0.01, 3.4), _mixture_row(0.4, 0.03, 3.6)]
+    checks = _checks(big, droplet, "Delta", (2.5, 0.2), 1.0, +1, +1, None, 400)
+    by = {c.claim: c.holds for c in checks}
+    assert by["mixtures stay micro-demixed: R < 2.5 +- 0.2 at every Delta"] is False
+    assert next(h for k, h in by.items() if k.startswith("the HLT droplet's radius")) is None
+    small = _mixture_row("", 0.8, 5.0, wraps=0.0, xi=4.5)  # 5.0 is far from 0.9 x 7.98
+    by = {c.claim: c.holds for c in _checks(rows, small, "Delta", (2.5, 0.2), 1.0, +1, +1,
+                                            None, 400)}
+    assert next(h for k, h in by.items() if k.startswith("the HLT droplet's radius")) is False
+
+
+def test_components_t_half_never_drops_a_point_silently():
+    from vertexmix.studies import components
+
+    def row(d, th, why=""):
+        return {"delta": d, "log10_ratio_type2_type1": 0.3, "log10_ratio_sem": 0.05,
+                "d_eff": 0.03, "d_eff_sem": 0.002, "t_half_over_tau_s0": th,
+                "t_half_sem": 0.05 * th if th == th else th, "t_half_undefined": why}
+
+    nan = float("nan")
+    rows = [row(0.1, 1.0), row(0.2, 2.0), row(0.3, 4.0), row(0.4, nan, "plateau <= 0")]
+    fluid, stays, grows = components.checks(rows)
+    assert fluid.holds is True and stays.holds is True and grows.holds is True
+    assert "Delta = 0.4: plateau <= 0" in grows.detail
+    cv = {"time": np.arange(5.0), "dp_excess.mean": np.array([0.02, 0.02, 0.02, 0.02, 0.02]),
+          "dp_excess.sem": np.full(5, 0.001)}
+    th, se, why = components.half_time_with_error(cv)
+    assert np.isnan(th) and "first frame" in why  # log(0) is not taken, it is named
+    cv["dp_excess.mean"] = np.array([0.0, 0.01, 0.02, 0.02, 0.02])
+    th, se, why = components.half_time_with_error(cv)
+    assert th == pytest.approx(1.0) and se > 0 and why == ""

@@ -262,38 +262,100 @@ class Context:
 @dataclass
 class SweepData:
     """A collected sweep: its folder, the points asked for, every run's row (flattened
-    ``result.json``) and the ensemble curves per point label."""
+    ``result.json``) and the ensemble curves per point label.
+
+    The observables of the studies come from :meth:`analyses`: every run's trajectory
+    analysed again by :func:`vertexmix.analysis.trajectory.analyze_trajectory` (with the
+    run's stored ``run.t_eq``), so that a finished sweep is read with the present
+    definitions (cluster radius, DP excess, equilibration) whenever it was run."""
 
     folder: Path
     points: list[dict]
     rows: list[dict]
     curves: dict
+    _analysed: dict = field(default_factory=dict, repr=False)
 
     def runs_at(self, point: dict) -> list[dict]:
         """The done runs of ``point``."""
         return [r for r in self.rows if r["status"] == "done"
                 and all(_same(r.get(k), v) for k, v in point.items())]
 
+    def analyses(self, point: dict) -> list:
+        """:class:`~vertexmix.analysis.trajectory.TrajectoryAnalysis` of every done run of
+        ``point`` (computed once per run)."""
+        from ..analysis.trajectory import analyze_trajectory
+
+        out = []
+        for path in self.trajectories(point):
+            key = str(path)
+            if key not in self._analysed:
+                self._analysed[key] = analyze_trajectory(path)
+            out.append(self._analysed[key])
+        return out
+
+    def summaries(self, point: dict) -> list[dict]:
+        """The flattened analysis summary of every done run of ``point``."""
+        rows = []
+        for a in self.analyses(point):
+            flat: dict = {}
+            _flatten("", a.summary(), flat)
+            rows.append(flat)
+        return rows
+
     def values(self, point: dict, key: str) -> np.ndarray:
-        """``key`` (e.g. ``"dp_final"``, ``"d_eff_by_type.1"``) of every done run of
-        ``point`` (NaN where missing)."""
-        return np.array([_float(r.get(key)) for r in self.runs_at(point)], dtype=float)
+        """``key`` (e.g. ``"dp_excess"``, ``"d_eff_by_type.1"``) of every done run of
+        ``point`` from the present analysis, else from the sweep's row (NaN where
+        missing)."""
+        runs = self.runs_at(point)
+        summaries = self.summaries(point) if runs else []
+        return np.array([_float(s[key] if key in s else r.get(key))
+                         for r, s in zip(runs, summaries, strict=True)], dtype=float)
 
     def mean_sem(self, point: dict, key: str) -> tuple[float, float, int]:
-        """Mean, standard error (NaN for one run) and count of the finite values."""
-        return mean_sem(self.values(point, key))
+        """Mean, standard error over runs and count of the finite values; for a single run
+        its own standard error where the analysis gives one (``{key}_sem``: block averages
+        of the plateau), else NaN."""
+        m, se, n = mean_sem(self.values(point, key))
+        if n == 1 and not np.isfinite(se):
+            own = self.values(point, f"{key}_sem")
+            se = float(own[np.isfinite(own)][0]) if np.isfinite(own).any() else se
+        return m, se, n
+
+    def plateau(self, point: dict, series: str, column: int,
+                fraction: float = 0.25) -> tuple[float, float, int]:
+        """Plateau (last ``fraction`` of the equilibrated frames) of the per-type series
+        ``series`` (e.g. ``"cluster_radius"``) of type ``column``, per run; mean, standard
+        error over runs and count."""
+        from ..analysis.transport import plateau
+
+        return mean_sem([plateau(a.equilibrated(getattr(a, series))[:, column], fraction)[0]
+                         for a in self.analyses(point)])
 
     def curve(self, point: dict) -> dict[str, np.ndarray] | None:
         """Ensemble-mean columns of ``point`` (``time``, ``dp.mean``, ``dp.sem``,
-        ``cluster_radius_type{b}.mean``...) or None when it has no analysed run."""
-        from ..sweep.spec import run_id
+        ``dp_excess.mean``, ``cluster_radius_type{b}.mean``, ``cluster_wraps_type{b}.mean``,
+        ``msd_t``, ``msd.mean``...) or None when it has no analysed run."""
+        from ..analysis.trajectory import ensemble_curves
 
-        entry = self.curves.get(run_id(point, 0).rsplit("__r", 1)[0])
-        return None if entry is None else entry["columns"]
+        runs = self.analyses(point)
+        if not runs:
+            return None
+        c = ensemble_curves(runs)
+        return {("time" if k == "time" else "msd_t" if k == "msd_t" else
+                 k.removesuffix("_sem") + (".sem" if k.endswith("_sem") else ".mean")): v
+                for k, v in c.items() if k != "step"}
 
     def trajectories(self, point: dict) -> list[Path]:
         return [self.folder / "runs" / r["run_id"] / "trajectory.h5"
                 for r in self.runs_at(point)]
+
+
+def _flatten(prefix: str, value, out: dict) -> None:
+    if isinstance(value, dict):
+        for k, v in value.items():
+            _flatten(f"{prefix}.{k}" if prefix else str(k), v, out)
+    elif isinstance(value, (int, float, str, bool)) or value is None:
+        out[prefix] = value
 
 
 def _same(a, b) -> bool:
@@ -336,6 +398,55 @@ def fmt(x: float, se: float | None = None, digits: int = 3) -> str:
         return "nan"
     s = f"{x:.{digits}g}"
     return s if se is None or not np.isfinite(se) else f"{s} +- {se:.2g}"
+
+
+def below(claim: str, ours: float, se: float, bound: float, bound_se: float,
+          detail: str, *, scale: Scale | None = None) -> Check:
+    """``ours < bound`` (the paper's bound with its quoted error ``bound_se``, 0 when it
+    quotes none): :func:`significance` of ``bound - ours`` with the combined error."""
+    return significance(claim, float(bound) - float(ours), combined_se(se, bound_se),
+                        f"{detail}; ours {fmt(ours, se)} vs bound {fmt(bound, bound_se)}",
+                        scale=scale)
+
+
+def every(claim: str, checks: list[Check], detail: str = "") -> Check:
+    """One check from several (one per point): fails when any fails, holds when all hold,
+    undecided otherwise (or without any); the detail lists each."""
+    marks = {True: "holds", False: "fails", None: "undecided"}
+    outcomes = [c.holds for c in checks]
+    holds = (None if not checks else False if False in outcomes
+             else True if all(o is True for o in outcomes) else None)
+    parts = [f"{c.claim}: {marks[c.holds]} ({c.detail})" for c in checks]
+    return Check(claim, holds, "; ".join(([detail] if detail else []) + parts))
+
+
+def log10_se(mean: float, se: float) -> tuple[float, float]:
+    """``log10(mean)`` and its standard error ``se / (mean ln 10)`` (NaN for mean <= 0)."""
+    if not (mean is not None and np.isfinite(mean) and mean > 0):
+        return float("nan"), float("nan")
+    return float(np.log10(mean)), float(se / (mean * np.log(10.0))) if se is not None \
+        else float("nan")
+
+
+def crossing_with_error(x, y, se, level: float) -> tuple[float, float]:
+    """:func:`crossing` of ``y`` through ``level`` and its standard error, propagated from
+    the errors ``se`` of the two points it interpolates between: with ``u = (level -
+    y0)/(y1 - y0)``, ``se_x = (x1 - x0)/(y1 - y0) sqrt((1 - u)^2 se0^2 + u^2 se1^2)``."""
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    e = np.asarray([np.nan if v is None else v for v in se], dtype=float)
+    xc = crossing(x, y, level)
+    if not np.isfinite(xc):
+        return xc, float("nan")
+    ok = np.isfinite(x) & np.isfinite(y)
+    order = np.argsort(x[ok])
+    xs, ys, es = x[ok][order], y[ok][order], e[ok][order]
+    i = int(np.searchsorted(xs, xc))
+    i = min(max(i, 1), xs.size - 1)
+    dy = ys[i] - ys[i - 1]
+    u = (level - ys[i - 1]) / dy
+    err = (xs[i] - xs[i - 1]) / abs(dy) * np.sqrt((1 - u) ** 2 * es[i - 1] ** 2
+                                                  + u ** 2 * es[i] ** 2)
+    return xc, float(err)
 
 
 def trend(x, y) -> float:
@@ -441,16 +552,18 @@ def verdict_text(v: dict) -> str:
 
 
 def time_base(n_cells: int, dt: float, temperature: float, time_tau: float, frames: int,
-              **model) -> dict:
-    """The ``[base]`` table of a Brownian sweep running ``time_tau`` (tau) in ``frames``
-    trajectory frames."""
+              t_eq: float = 0.0, **model) -> dict:
+    """The ``[base]`` table of a Brownian sweep running ``time_tau`` (tau, equilibration
+    included: the tables' "total time 2 x 10^5 + t_eq") in ``frames`` trajectory frames;
+    the first ``t_eq`` (tau) is recorded as ``run.t_eq`` and left out of the plateaus and
+    fits by the analysis."""
     steps = int(round(time_tau / dt))
     every = max(1, steps // int(frames))
     return {"tissue": {"cells": int(n_cells)},
             "model": {k: float(v) for k, v in model.items()},
             "dynamics": {"dt": float(dt), "temperature": float(temperature)},
             "run": {"steps": steps, "write_every": every,
-                    "checkpoint_every": max(every, steps // 4)}}
+                    "checkpoint_every": max(every, steps // 4), "t_eq": float(t_eq)}}
 
 
 def plt_figure(ncols: int = 1, nrows: int = 1, width: float = 4.2, height: float = 3.4):
@@ -495,25 +608,3 @@ def crossing(x, y, level: float) -> float:
         if y[i - 1] < level <= y[i]:
             return float(x[i - 1] + (level - y[i - 1]) / (y[i] - y[i - 1]) * (x[i] - x[i - 1]))
     return float("nan")
-
-
-def pair_correlation_of(paths: Iterable[Path], fraction: float = 0.25,
-                        bin_width: float = 0.1):
-    """``g_ab(r)`` averaged over the last ``fraction`` of the frames of every trajectory in
-    ``paths`` (periodic estimator of :func:`vertexmix.analysis.structure.pair_correlation`,
-    bins of ``bin_width`` up to half the box); None without trajectories."""
-    from ..analysis import structure
-    from ..geometry import cell_centroids
-    from ..io import Trajectory
-
-    grs = []
-    for path in paths:
-        with Trajectory(path) as traj:
-            r_max = 0.5 * float(traj.box.min())
-            n_bins = max(1, int(round(r_max / bin_width)))
-            start = len(traj) - max(1, int(round(fraction * len(traj))))
-            for tissue in traj.iter_tissues(start):
-                grs.append(structure.pair_correlation(cell_centroids(tissue),
-                                                      tissue.cell_types, r_max, n_bins,
-                                                      box=traj.box))
-    return structure.average(grs) if grs else None

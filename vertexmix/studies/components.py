@@ -2,22 +2,57 @@
 
 From the runs of the shape sweep (:mod:`vertexmix.studies.shape_mixtures`, the same
 folder ``OUT/sweeps/shape-mixtures-<scale>``): the effective diffusivity
-``D_eff = D_s / (mu T)`` of all cells and of each type (MSD fitted over the same window),
-and ``t_1/2``, the first time the ensemble-mean DP(t) reaches half its plateau ``DP_f``.
+``D_eff = D_s / (mu T)`` of all cells and of each type (MSD of the equilibrated frames,
+fitted over the same window), and ``t_1/2``, "the average time taken by the system to get
+to half of its final DP", computed as the paper does from the ensemble-mean curve ("the
+solid curves from Fig. 2b are used"): the first time the mean DP excess over the random
+mixture reaches half its plateau, with the standard error propagated from that of the
+curve where it crosses. A Delta whose t_1/2 is undefined (no positive plateau, or half of
+it reached at the first frame) is named in the verdict, never dropped silently.
 The paper: the fluid (higher-s0) component diffuses more and carries the solid one (the
-mean stays fluid-like, D_eff > 0.01, up to high Delta); ``t_1/2`` grows exponentially with
-Delta (log-log fit ``y = 3 x + 3``).
+mean stays fluid-like, D_eff > 0.01, up to high Delta); ``t_1/2`` "increases exponentially
+with Delta".
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from ..analysis.transport import half_time, plateau
-from .base import TAU_S0, Check, Context, Study, check, fmt, plt_figure, trend
+from ..analysis.transport import plateau
+from .base import (
+    TAU_S0,
+    Check,
+    Context,
+    Study,
+    crossing_with_error,
+    every,
+    fmt,
+    log10_se,
+    mean_sem,
+    plt_figure,
+    run_scale,
+    significance,
+    trend_check,
+)
 from .shape_mixtures import PAPER, QUICK, TINY, cost, shape_sweep
 
 D_CUT = 0.01
+
+
+def half_time_with_error(cv: dict | None) -> tuple[float, float, str]:
+    """``t_1/2`` (tau) of an ensemble curve's DP excess and its standard error, or NaN with
+    the reason: the first crossing of half the plateau (last quarter), error propagated
+    from the curve's standard errors at the two frames it interpolates between."""
+    if cv is None:
+        return float("nan"), float("nan"), "no analysed run"
+    t, y, e = cv["time"], cv["dp_excess.mean"], cv["dp_excess.sem"]
+    final = plateau(y, 0.25)[0]
+    if not final > 0:
+        return float("nan"), float("nan"), f"plateau excess {fmt(final)} <= 0"
+    if y[0] >= 0.5 * final:
+        return float("nan"), float("nan"), "half the plateau reached at the first frame"
+    th, se = crossing_with_error(t, y, e, 0.5 * final)
+    return th, se, "" if np.isfinite(th) else "never reaches half the plateau"
 
 
 def compute(ctx: Context) -> list[Check]:
@@ -25,37 +60,42 @@ def compute(ctx: Context) -> list[Check]:
     rows = []
     for pt in pts:
         d = {k: data.mean_sem(pt, k) for k in ("d_eff", "d_eff_by_type.0", "d_eff_by_type.1")}
-        cv = data.curve(pt)
-        th = float("nan")
-        if cv is not None:
-            th = half_time(cv["time"], cv["dp.mean"], plateau(cv["dp.mean"], 0.25)[0]) / TAU_S0
+        ratio = mean_sem(np.log10(data.values(pt, "d_eff_by_type.1")
+                                  / data.values(pt, "d_eff_by_type.0")))
+        th, th_se, why = half_time_with_error(data.curve(pt))
         rows.append({"delta": pt["model.delta"], "d_eff": d["d_eff"][0],
                      "d_eff_sem": d["d_eff"][1], "d_eff_type1_low_s0": d["d_eff_by_type.0"][0],
                      "d_eff_type1_sem": d["d_eff_by_type.0"][1],
                      "d_eff_type2_high_s0": d["d_eff_by_type.1"][0],
-                     "d_eff_type2_sem": d["d_eff_by_type.1"][1], "t_half_over_tau_s0": th,
-                     "n_runs": d["d_eff"][2]})
+                     "d_eff_type2_sem": d["d_eff_by_type.1"][1],
+                     "log10_ratio_type2_type1": ratio[0], "log10_ratio_sem": ratio[1],
+                     "t_half_over_tau_s0": th / TAU_S0, "t_half_sem": th_se / TAU_S0,
+                     "t_half_undefined": why, "n_runs": d["d_eff"][2]})
     ctx.table("components", rows)
     _plot(ctx, rows)
-    return _checks(rows)
+    return checks(rows, run_scale(ctx.params))
 
 
 def _plot(ctx: Context, rows) -> None:
     x = [r["delta"] for r in rows]
     fig, axes = plt_figure(2, 1, width=4.3, height=3.4)
     a, b = axes[0]
-    for key, m, lab in (("d_eff_type1_low_s0", "o-", "type 1 (lower s0)"),
-                        ("d_eff_type2_high_s0", "^-", "type 2 (higher s0)"),
-                        ("d_eff", "k--", "all cells")):
-        a.plot(x, [r[key] for r in rows], m, label=lab, ms=5)
+    for key, err, m, lab in (("d_eff_type1_low_s0", "d_eff_type1_sem", "o-", "type 1 (lower s0)"),
+                             ("d_eff_type2_high_s0", "d_eff_type2_sem", "^-",
+                              "type 2 (higher s0)"),
+                             ("d_eff", "d_eff_sem", "k--", "all cells")):
+        a.errorbar(x, [r[key] for r in rows], yerr=np.nan_to_num([r[err] for r in rows]),
+                   fmt=m, label=lab, ms=5, capsize=2)
     a.axhline(D_CUT, color="0.5", lw=0.8, label="cutoff 0.01")
     a.set_yscale("log")
     a.set_xlabel("shape disparity Delta")
     a.set_ylabel("D_eff")
     a.legend(fontsize=7)
-    b.plot(x, [r["t_half_over_tau_s0"] for r in rows], "o-", color="maroon")
+    b.errorbar(x, [r["t_half_over_tau_s0"] for r in rows],
+               yerr=np.nan_to_num([r["t_half_sem"] for r in rows]), fmt="o-", color="maroon",
+               capsize=2)
     b.set_xlabel("shape disparity Delta")
-    b.set_ylabel("t_1/2 / tau_s^0   (tau_s^0 = 1000 tau)")
+    b.set_ylabel("t_1/2 of DP - dp_random, / tau_s^0", fontsize=8)
     b.set_yscale("log")
     p = ctx.params
     fig.suptitle(f"components: s_av = {p['s_av']}, N = {p['n_cells']}, {p['replicas']} "
@@ -64,31 +104,35 @@ def _plot(ctx: Context, rows) -> None:
     ctx.figure(fig, "components")
 
 
-def _checks(rows) -> list[Check]:
+def checks(rows: list[dict], scale=None) -> list[Check]:
+    """The three statements of Fig. S2 from the per-Delta rows of the components table."""
     x = np.array([r["delta"] for r in rows])
-    lo = np.array([r["d_eff_type1_low_s0"] for r in rows])
-    hi = np.array([r["d_eff_type2_high_s0"] for r in rows])
-    big = x >= 0.1
-    ok = big & np.isfinite(lo) & np.isfinite(hi)
+    fluid = every("the fluid (higher-s0) component diffuses more than the solid one "
+                  "(Delta >= 0.1)",
+                  [significance(f"Delta = {r['delta']:g}", r["log10_ratio_type2_type1"],
+                                r["log10_ratio_sem"], "log10 D_eff type 2 / type 1 per run",
+                                scale=scale) for r in rows if r["delta"] >= 0.1])
+    mean = []
+    for r in rows:
+        lg, lg_se = log10_se(r["d_eff"], r["d_eff_sem"])
+        mean.append(significance(f"Delta = {r['delta']:g}", lg - np.log10(D_CUT), lg_se,
+                                 f"D_eff = {fmt(r['d_eff'], r['d_eff_sem'])}; effect in "
+                                 "log10 D_eff + 2", scale=scale))
+    stays = every("the mixture stays fluid-like on average (D_eff > 0.01) at every Delta", mean)
     th = np.array([r["t_half_over_tau_s0"] for r in rows])
+    th_se = np.array([r["t_half_sem"] for r in rows])
+    ok = np.isfinite(th) & (th > 0)
+    undefined = [f"Delta = {r['delta']:g}: {r['t_half_undefined']}" for r, good
+                 in zip(rows, ok, strict=True) if not good]
+    listing = ", ".join(f"{d:g}: {fmt(t, e)}" for d, t, e, good
+                        in zip(x, th, th_se, ok, strict=True) if good)
     with np.errstate(divide="ignore", invalid="ignore"):
-        slope = trend(x, np.log(th))
-    mean = np.array([r["d_eff"] for r in rows])
-    return [
-        check("the fluid (higher-s0) component diffuses more than the solid one "
-              "(Delta >= 0.1)", bool(np.all(hi[ok] > lo[ok])) if ok.any() else None,
-              "D_eff type 2 / type 1: " + ", ".join(
-                  f"{d:g}: {fmt(h)}/{fmt(v)}" for d, h, v in zip(x, hi, lo, strict=True))),
-        check("the mixture stays fluid-like on average (D_eff > 0.01) up to high Delta",
-              bool(np.all(mean[np.isfinite(mean)] > D_CUT)) if np.isfinite(mean).any()
-              else None, "D_eff: " + ", ".join(f"{d:g}: {fmt(m)}"
-                                               for d, m in zip(x, mean, strict=True))),
-        check("t_1/2 grows with Delta", slope > 0 if np.isfinite(slope) else None,
-              "t_1/2 / tau_s^0: " + ", ".join(f"{d:g}: {fmt(t)}" for d, t in
-                                              zip(x, th, strict=True))
-              + f"; slope d ln(t_1/2)/d Delta = {fmt(slope)} (nan: DP_f <= 0 or never "
-                "reached half)"),
-    ]
+        grows = trend_check("t_1/2 grows with Delta (exponentially: ln t_1/2 against Delta)",
+                            x[ok], np.log(th[ok]), (th_se / th)[ok], +1,
+                            f"t_1/2 / tau_s^0: {listing or 'none defined'}"
+                            + (f"; left out: {'; '.join(undefined)}" if undefined else ""),
+                            scale=scale)
+    return [fluid, stays, grows]
 
 
 STUDY = Study("components", "Fig. S2, Table S1",

@@ -1,10 +1,14 @@
 """Fig. S1a: effective diffusivity of monodisperse tissues against s0 for Ka = 1 .. 100.
 
 ``D_eff = D_s / (mu T)`` from the MSD (eq. 5-7) of one-type tissues (``Delta = 0``,
-``A0 = 1``, Kp = 1, T = 0.01). The paper: Ka barely changes D_eff, and the onset of a
-finite D_eff (the D_eff = 0.01 crossing) stays near s0 = 3.81 for every Ka. Time steps:
-dt = 0.01 at Ka = 1 (Table S2), 0.001 at Ka = 100 (Table S1); the paper gives none for
-Ka = 10, 0.002 is used (explicit Euler is stable below about 2 / (Ka * stiffness)).
+``A0 = 1``, Kp = 1, T = 0.01), equilibrated for ``t_eq``. The paper: "Ka barely affects the
+diffusivities" and "the onset of a finite effective diffusivity as a function of the shape
+index remains near s0 ~ 3.81 with increasing Ka" (the D_eff = 0.01 crossing, with its error
+propagated from the two points it lies between). "Barely" is judged against the s0
+dependence: the change of log10 D_eff between Ka values must be smaller than its change over
+the s0 range. Time steps: dt = 0.01 at Ka = 1 (Table S2), 0.001 at Ka = 100 (Table S1); the
+paper gives none for Ka = 10, 0.002 is used (explicit Euler is stable below about
+2 / (Ka * stiffness)).
 """
 
 from __future__ import annotations
@@ -15,22 +19,29 @@ from .base import (
     Check,
     Context,
     Study,
-    check,
+    against_paper,
     colors,
-    crossing,
+    combined_se,
+    crossing_with_error,
+    every,
     fmt,
+    log10_se,
+    mean_sem,
     plt_figure,
+    run_scale,
+    significance,
     sim_core_hours,
     time_base,
 )
 
 S_STAR = 3.813
 D_CUT = 0.01
-PAPER = {"n_cells": 400, "replicas": 50, "time_tau": 201_000.0, "temperature": 0.01,
+PAPER = {"n_cells": 400, "replicas": 50, "time_tau": 201_000.0,
+         "t_eq": 1000.0, "temperature": 0.01,
          "frames": 2000, "ka": [1.0, 10.0, 100.0], "dt": {"1": 0.01, "10": 0.002, "100": 0.001},
          "s0": [3.70, 3.74, 3.78, 3.80, 3.82, 3.84, 3.86, 3.90, 3.94]}
-QUICK = {**PAPER, "n_cells": 64, "replicas": 1, "time_tau": 4000.0, "frames": 400}
-TINY = {**PAPER, "n_cells": 16, "replicas": 1, "time_tau": 100.0, "frames": 40,
+QUICK = {**PAPER, "n_cells": 64, "replicas": 2, "time_tau": 4000.0, "frames": 400}
+TINY = {**PAPER, "n_cells": 16, "replicas": 1, "time_tau": 100.0, "t_eq": 10.0, "frames": 40,
         "ka": [1.0, 100.0], "s0": [3.70, 3.95]}
 
 
@@ -47,13 +58,15 @@ def compute(ctx: Context) -> list[Check]:
     p = ctx.params
     points = []
     for ka in p["ka"]:
-        b = time_base(p["n_cells"], _dt(p, ka), p["temperature"], p["time_tau"], p["frames"])
+        b = time_base(p["n_cells"], _dt(p, ka), p["temperature"], p["time_tau"], p["frames"],
+                     p["t_eq"])
         for s in p["s0"]:
             points.append({"model.s0": float(s), "model.ka": float(ka),
                            "dynamics.dt": _dt(p, ka), "run.steps": b["run"]["steps"],
                            "run.write_every": b["run"]["write_every"],
                            "run.checkpoint_every": b["run"]["checkpoint_every"]})
-    base = time_base(p["n_cells"], 0.01, p["temperature"], p["time_tau"], p["frames"])
+    base = time_base(p["n_cells"], 0.01, p["temperature"], p["time_tau"], p["frames"],
+                     p["t_eq"])
     data = ctx.sweep("deff-ka", base, points, p["replicas"])
     rows = []
     for pt in points:
@@ -61,17 +74,18 @@ def compute(ctx: Context) -> list[Check]:
         rows.append({"ka": pt["model.ka"], "s0": pt["model.s0"], "dt": pt["dynamics.dt"],
                      "d_eff": m, "d_eff_sem": se, "n_runs": n})
     ctx.table("deff_vs_s0", rows)
-    curves = {ka: ([r["s0"] for r in rows if r["ka"] == ka], [r["d_eff"] for r in rows
-                                                               if r["ka"] == ka])
-              for ka in p["ka"]}
-    with np.errstate(divide="ignore", invalid="ignore"):
-        onsets = {ka: crossing(s, np.log10(d), np.log10(D_CUT)) for ka, (s, d) in curves.items()}
+    curves = {ka: [r for r in rows if r["ka"] == ka] for ka in p["ka"]}
+    onsets = {ka: crossing_with_error([r["s0"] for r in c],
+                                      [log10_se(r["d_eff"], r["d_eff_sem"])[0] for r in c],
+                                      [log10_se(r["d_eff"], r["d_eff_sem"])[1] for r in c],
+                                      np.log10(D_CUT)) for ka, c in curves.items()}
     fig, axes = plt_figure(width=5.0, height=3.8)
     ax = axes[0, 0]
-    for c, (ka, (s, d)) in zip(colors(len(curves), "viridis"), curves.items(), strict=True):
-        se = [r["d_eff_sem"] for r in rows if r["ka"] == ka]
-        ax.errorbar(s, d, yerr=np.nan_to_num(se), marker="o", ms=4, capsize=2, color=c,
-                    label=f"Ka = {ka:g} (D_eff = 0.01 at s0 = {fmt(onsets[ka], digits=4)})")
+    for c, (ka, col) in zip(colors(len(curves), "viridis"), curves.items(), strict=True):
+        ax.errorbar([r["s0"] for r in col], [r["d_eff"] for r in col],
+                    yerr=np.nan_to_num([r["d_eff_sem"] for r in col]), marker="o", ms=4,
+                    capsize=2, color=c, label=f"Ka = {ka:g} (D_eff = 0.01 at s0 = "
+                                              f"{fmt(*onsets[ka], digits=4)})")
     ax.axhline(D_CUT, color="k", lw=1, label="cutoff 0.01")
     ax.axvline(S_STAR, color="0.4", ls="--", lw=1, label="s0* = 3.813")
     ax.set_yscale("log")
@@ -82,27 +96,33 @@ def compute(ctx: Context) -> list[Check]:
     ax.legend(fontsize=6)
     fig.tight_layout()
     ctx.figure(fig, "deff_vs_s0")
-    return _checks(curves, onsets)
+    return checks(curves, onsets, run_scale(p))
 
 
-def _checks(curves, onsets) -> list[Check]:
-    found = [v for v in onsets.values() if np.isfinite(v)]
-    near = [abs(v - S_STAR) <= 0.03 for v in found]
-    out = [check("the onset of fluidity (D_eff = 0.01) lies near s0 = 3.81 for every Ka",
-                 all(near) if len(found) == len(onsets) else None,
-                 "crossings: " + ", ".join(f"Ka = {k:g}: s0 = {fmt(v, digits=4)}"
-                                           for k, v in onsets.items())
-                 + " (tolerance 0.03; nan: no crossing inside the s0 range)")]
+def checks(curves: dict, onsets: dict, scale=None) -> list[Check]:
+    """The statements of Fig. S1a from the rows per Ka (``s0``, ``d_eff``, ``d_eff_sem``)
+    and the onsets ``{Ka: (s0, se)}``."""
+    out = [every("the onset of fluidity (D_eff = 0.01) lies near s0 = 3.81 for every Ka",
+                 [against_paper(f"Ka = {ka:g}", b, e, S_STAR, 0.0, "onset",
+                                scale=scale) for ka, (b, e) in onsets.items()],
+                 "the paper quotes no error on 3.81")]
     kas = sorted(curves)
-    lo, hi = np.asarray(curves[kas[0]][1], float), np.asarray(curves[kas[-1]][1], float)
-    fluid = np.asarray(curves[kas[0]][0]) > 3.84
-    ok = fluid & np.isfinite(lo) & np.isfinite(hi) & (lo > 0) & (hi > 0)
-    ratio = float(np.max(np.abs(np.log10(hi[ok] / lo[ok])))) if ok.any() else float("nan")
-    out.append(check(f"Ka barely affects D_eff: fluid tissues (s0 > 3.84) at Ka = {kas[-1]:g} "
-                     f"and Ka = {kas[0]:g} within a factor 2",
-                     ratio <= np.log10(2.0) if np.isfinite(ratio) else None,
-                     f"largest |log10 D_eff(Ka={kas[-1]:g}) / D_eff(Ka={kas[0]:g})| = "
-                     f"{fmt(ratio)} (factor {fmt(10 ** ratio) if np.isfinite(ratio) else 'nan'})"))
+    lo, hi = curves[kas[0]], curves[kas[-1]]
+    shifts = [(log10_se(h["d_eff"], h["d_eff_sem"]), log10_se(low["d_eff"], low["d_eff_sem"]))
+              for low, h in zip(lo, hi, strict=True)]
+    diffs = [a[0] - b[0] for a, b in shifts]
+    diff_se = [combined_se(a[1], b[1]) for a, b in shifts]
+    shift, shift_se = mean_sem(diffs)[0], combined_se(*diff_se) / max(1, len(diffs))
+    (top, top_se), (bottom, bottom_se) = (log10_se(lo[-1]["d_eff"], lo[-1]["d_eff_sem"]),
+                                          log10_se(lo[0]["d_eff"], lo[0]["d_eff_sem"]))
+    span, span_se = top - bottom, combined_se(top_se, bottom_se)
+    out.append(significance(
+        f"Ka barely affects D_eff: Ka = {kas[0]:g} -> {kas[-1]:g} changes log10 D_eff less "
+        f"than s0 = {lo[0]['s0']:g} -> {lo[-1]['s0']:g} does",
+        span - abs(shift), combined_se(span_se, shift_se),
+        f"mean log10 D_eff(Ka = {kas[-1]:g}) - log10 D_eff(Ka = {kas[0]:g}) over s0: "
+        f"{fmt(shift, shift_se)}; log10 D_eff(s0 = {lo[-1]['s0']:g}) - log10 D_eff(s0 = "
+        f"{lo[0]['s0']:g}) at Ka = {kas[0]:g}: {fmt(span, span_se)}", scale=scale))
     return out
 
 

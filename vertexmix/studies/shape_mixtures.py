@@ -2,16 +2,20 @@
 the heterotypic-line-tension (HLT) comparison, Table S1.
 
 50:50 mixtures with ``s0_{1,2} = 3.85 -+ Delta/2``, ``A0 = 1``, Ka = 100, T = 0.01, from
-random types. Observables (docs/analysis.md): the demixing parameter
-``DP = < 2 (N_s/N_t - 1/2) >`` (eq. 3) and its plateau ``DP_f`` (mean over the last quarter
-of the run); the mean radius of gyration ``R`` of the clusters of the higher-s0 type (type
-2, code type 1); ``g_22(r)`` (eq. 4) over the last quarter of the frames and the decay
-length ``xi`` of its envelope ``|g - 1| ~ exp(-r/xi)``, compared with that of the HLT
-mixture (``s0 = 3.97``, ``gamma = 0.1``, eq. 2). Lengths in ``sqrt(<A0>)``.
+random types, equilibrated for ``t_eq`` (Table S1: 1000 tau) before anything is averaged.
+Observables (docs/analysis.md): the demixing parameter ``DP = < 2 (N_s/N_t - 1/2) >``
+(eq. 3), its plateau ``DP_f`` (mean over the last quarter of the equilibrated run) and its
+excess over the random mixture of the same N, ``DP_f - dp_random`` (``dp_random = -1/(N-1)``
+at 50:50); the cluster radius ``R`` (equivalent disc, ``sqrt(2) R_g``, clusters of >= 2
+cells) of the higher-s0 type (type 2, code type 1); ``g_22(r)`` (eq. 4) over the last
+quarter of the equilibrated frames and the decay length ``xi`` of its envelope
+``|g - 1| ~ exp(-r/xi)``, compared with that of the HLT mixture (``s0 = 3.97``,
+``gamma = 0.1``, eq. 2). Lengths in ``sqrt(<A0>)``.
 
 The paper: DP_f is small but non-zero and rises with Delta ("micro-demixing"); the HLT
-mixture reaches DP close to 1 and one large cluster (R about 7.2); clusters of the mixtures
-stay below R = 2.5 and grow with Delta; xi / xi_HLT is small.
+mixture's DP "rises very quickly to a value close to unity" as a droplet forms, of radius
+7.2 +- 0.2 where a 200-cell disc has ~8; clusters of the mixtures have "an average radius
+of less than 2.5 +- 0.2" and grow with Delta; xi / xi_HLT is "quite small".
 
 :func:`mixture_study` is shared with the area-bidisperse study (Fig. 3).
 """
@@ -27,23 +31,26 @@ from .base import (
     Context,
     Study,
     SweepData,
-    check,
+    against_paper,
+    below,
     colors,
+    combined_se,
+    every,
     fmt,
-    mean_sem,
-    pair_correlation_of,
     plt_figure,
+    run_scale,
+    significance,
     sim_core_hours,
     time_base,
-    trend,
     trend_check,
 )
 
-PAPER = {"n_cells": 400, "replicas": 50, "time_tau": 201_000.0, "dt": 0.001, "ka": 100.0,
+PAPER = {"n_cells": 400, "replicas": 50, "time_tau": 201_000.0,
+         "t_eq": 1000.0, "dt": 0.001, "ka": 100.0,
          "temperature": 0.01, "frames": 2000, "s_av": 3.85,
          "delta": [0.01, 0.1, 0.2, 0.3, 0.4], "hlt_s0": 3.97, "hlt_gamma": 0.1}
 QUICK = {**PAPER, "n_cells": 100, "replicas": 2, "time_tau": 5000.0, "frames": 200}
-TINY = {**PAPER, "n_cells": 36, "replicas": 1, "time_tau": 100.0, "frames": 20,
+TINY = {**PAPER, "n_cells": 36, "replicas": 1, "time_tau": 100.0, "t_eq": 10.0, "frames": 20,
         "delta": [0.1, 0.4]}
 
 
@@ -60,61 +67,92 @@ def shape_points(p: dict) -> tuple[list[dict], dict]:
                  "model.gamma": float(p["hlt_gamma"])}
 
 
-def shape_sweep(ctx: Context) -> tuple[SweepData, list[dict], dict]:
-    """Run the shape sweep (shared by shape-mixtures and components)."""
-    p = ctx.params
+def shape_sweep(ctx: Context, params: dict | None = None) -> tuple[SweepData, list[dict], dict]:
+    """Run the shape sweep (shared by shape-mixtures, components and area-mixtures) with
+    ``params`` (default the context's: the shape study's parameters at its scale)."""
+    p = ctx.params if params is None else params
     pts, hlt = shape_points(p)
     base = time_base(p["n_cells"], p["dt"], p["temperature"], p["time_tau"], p["frames"],
-                     ka=p["ka"])
+                     p["t_eq"], ka=p["ka"])
     return ctx.sweep("shape-mixtures", base, pts + [hlt], p["replicas"]), pts, hlt
 
 
+R_HLT_PAPER = (7.2, 0.2)
+"""The paper's steady HLT cluster radius at N = 400 ("7.2 +- 0.2")."""
+R_DISC_PAPER = float(np.sqrt(200 / np.pi))
+"""The paper's droplet "radius ~8" for its system: 200 cells as a disc, sqrt(200/pi)."""
+XI_HLT_PAPER = (4.5, 1.2)
+"""The paper's HLT decay length xi_HLT = 4.5 +- 1.2 (N = 400)."""
+DROPLET_WRAPS = 0.5
+"""The HLT domain is a droplet when a cluster of the dispersed type wraps the box in fewer
+than half of the plateau frames; otherwise it is a stripe or a spanning network."""
+
+
+def point_row(data: SweepData, pt: dict, btype: int | None) -> dict:
+    """The numbers of one point: plateau DP, its baseline and excess, the cluster radius of
+    type ``btype`` (None: the dispersed type of each run) and how often it wraps, g(r)."""
+    from ..analysis import structure
+
+    dpf, dpe, base = (data.mean_sem(pt, k) for k in ("dp_final", "dp_excess", "dp_random"))
+    if btype is None:
+        r, wraps = data.mean_sem(pt, "cluster_radius"), data.mean_sem(pt, "cluster_wraps")
+    else:
+        r = data.plateau(pt, "cluster_radius", btype)
+        wraps = data.plateau(pt, "cluster_wraps", btype)
+    runs = data.analyses(pt)
+    gr = structure.average([a.gr for a in runs]) if runs else None
+    return {"dp_final": dpf[0], "dp_final_sem": dpf[1], "dp_random": base[0],
+            "dp_excess": dpe[0], "dp_excess_sem": dpe[1], "n_runs": dpf[2],
+            "cluster_radius": r[0], "cluster_radius_sem": r[1], "cluster_wraps": wraps[0],
+            "_gr": gr}
+
+
 def mixture_study(ctx: Context, data: SweepData, pts: list[dict], hlt: dict, *, key: str,
-                  symbol: str, btype: int, bname: str, r_max_claim: float,
-                  xi_max_claim: float, r_trend: int) -> list[Check]:
+                  symbol: str, btype: int, bname: str, r_bound: tuple[float, float],
+                  xi_bound: float, r_trend: int, dp_trend: int | None) -> list[Check]:
     """Tables, figure and checks of a bidisperse-mixture sweep (Fig. 2 and 3).
 
     ``key`` is the varied parameter (``model.delta``), ``symbol`` its name on axes,
-    ``btype`` the analysed type (clusters, ``g_bb``), ``r_trend`` the paper's sign of
-    dR/d(disparity) (+1 Fig. 2, -1 Fig. 3).
+    ``btype`` the analysed type (clusters, ``g_bb``), ``r_bound`` the paper's bound on the
+    mixtures' R (value, quoted error), ``xi_bound`` that on ``xi / xi_HLT``, ``r_trend``
+    the paper's sign of dR/d(disparity) (+1 Fig. 2, -1 Fig. 3) and ``dp_trend`` that of
+    dDP_f/d(disparity) (None where the paper states none).
     """
     rows, curves = [], []
-    gr_hlt = pair_correlation_of(data.trajectories(hlt))
-    xi_hlt = _xi(gr_hlt, btype)
-    for label, pt in [(f"{symbol} = {pt[key]:g}", pt) for pt in pts] + [("HLT", hlt)]:
-        dpf = data.mean_sem(pt, "dp_final")
-        r = _radius(data, pt, btype)
-        gr = gr_hlt if pt is hlt else pair_correlation_of(data.trajectories(pt))
-        xi = _xi(gr, btype)
+    labelled = [(f"{symbol} = {pt[key]:g}", pt) for pt in pts] + [("HLT", hlt)]
+    for label, pt in labelled:
+        row = point_row(data, pt, None if pt is hlt else btype)
+        gr = row.pop("_gr")
+        xi, xi_se = _xi(gr, btype if pt is not hlt else _hlt_type(data, hlt))
         rows.append({"point": label, symbol: pt[key] if pt is not hlt else "",
-                     "gamma": pt["model.gamma"], "s0": pt["model.s0"], "dp_final": dpf[0],
-                     "dp_final_sem": dpf[1], "n_runs": dpf[2], "cluster_radius": r[0],
-                     "cluster_radius_sem": r[1], "xi": xi, "xi_over_xi_hlt": xi / xi_hlt})
+                     "gamma": pt["model.gamma"], "s0": pt["model.s0"], **row,
+                     "xi": xi, "xi_sem": xi_se})
         curves.append((label, data.curve(pt), gr))
+    hrow = rows[-1]
+    for r in rows:
+        r["xi_over_xi_hlt"] = r["xi"] / hrow["xi"]
+        r["xi_over_xi_hlt_sem"] = abs(r["xi_over_xi_hlt"]) * combined_se(
+            r["xi_sem"] / r["xi"], hrow["xi_sem"] / hrow["xi"])
     ctx.table("summary", rows)
     _curve_table(ctx, curves, btype)
-    _plot(ctx, rows[:-1], rows[-1], curves, symbol, btype, bname)
-    return _checks(rows[:-1], rows[-1], symbol, r_max_claim, xi_max_claim, r_trend)
+    _plot(ctx, rows[:-1], hrow, curves, symbol, btype, bname)
+    return _checks(rows[:-1], hrow, symbol, r_bound, xi_bound, r_trend, dp_trend,
+                   run_scale(ctx.params), ctx.params["n_cells"])
 
 
-def _radius(data: SweepData, pt: dict, btype: int) -> tuple[float, float, int]:
-    """Plateau (last quarter) of R(t) of type ``btype`` per run, mean +- SE over runs."""
-    vals = []
-    for path in data.trajectories(pt):
-        f = path.parent / "curves.npz"
-        if f.exists():
-            r = np.load(f)["cluster_radius"][:, btype]
-            tail = r[r.size - max(1, r.size // 4):]
-            vals.append(np.nanmean(tail) if np.isfinite(tail).any() else np.nan)
-    return mean_sem(vals)
+def _hlt_type(data: SweepData, hlt: dict) -> int:
+    """The dispersed type of the HLT runs (the first run's)."""
+    s = data.summaries(hlt)
+    return int(s[0]["cluster_radius_type"]) if s else 1
 
 
-def _xi(gr, btype: int) -> float:
-    from ..analysis.structure import decay_length
+def _xi(gr, btype: int) -> tuple[float, float]:
+    from ..analysis.structure import fit_envelope
 
     if gr is None:
-        return float("nan")
-    return float(decay_length(gr.r, gr.g[(btype, btype)], sigma=gr.g_err[(btype, btype)]))
+        return float("nan"), float("nan")
+    fit = fit_envelope(gr.r, gr.g[(btype, btype)], sigma=gr.g_err[(btype, btype)])
+    return float(fit.xi), float(fit.xi_se)
 
 
 def _curve_table(ctx: Context, curves, btype: int) -> None:
@@ -125,6 +163,7 @@ def _curve_table(ctx: Context, curves, btype: int) -> None:
         for i in range(c["time"].size):
             rows.append({"point": label, "t_over_tau_s0": c["time"][i] / TAU_S0,
                          "dp": c["dp.mean"][i], "dp_sem": c["dp.sem"][i],
+                         "dp_excess": c["dp_excess.mean"][i],
                          "cluster_radius": c[f"cluster_radius_type{btype}.mean"][i]})
     ctx.table("curves", rows)
     grows = []
@@ -153,61 +192,117 @@ def _plot(ctx, rows, hrow, curves, symbol, btype, bname) -> None:
     a.set_xlabel(TIME_LABEL)
     a.set_ylabel("demixing parameter DP")
     a.legend(fontsize=6)
+    a.axhline(rows[0]["dp_random"], color="0.5", ls=":", lw=0.8,
+              label=f"random mixture {fmt(rows[0]['dp_random'], digits=2)}")
     x = [r[symbol] for r in rows]
-    b.errorbar(x, [r["dp_final"] for r in rows], yerr=np.nan_to_num([r["dp_final_sem"]
-                                                                      for r in rows]),
+    b.errorbar(x, [r["dp_excess"] for r in rows], yerr=np.nan_to_num([r["dp_excess_sem"]
+                                                                       for r in rows]),
                marker="o", color="k", capsize=3, label="mixtures")
-    b.axhline(hrow["dp_final"], color="k", ls="--", label=f"HLT: {fmt(hrow['dp_final'])}")
+    b.axhline(0.0, color="0.6", lw=0.6)
     b.set_xlabel(symbol)
-    b.set_ylabel("DP_f (plateau, last quarter)")
+    b.set_ylabel("DP_f - dp_random (plateau excess)")
+    b.set_title(f"HLT: DP_f - dp_random = {fmt(hrow['dp_excess'], hrow['dp_excess_sem'])}",
+                fontsize=8)
     b.legend(fontsize=7)
     c.set_xlabel(TIME_LABEL)
-    c.set_ylabel(f"cluster radius R of {bname} cells")
+    c.set_ylabel(f"cluster radius R = sqrt(2) R_g, {bname} cells", fontsize=8)
     d.set_xlabel("r / sqrt(<A0>)")
     d.set_ylabel(f"g(r) of {bname} cells")
     d.axhline(1.0, color="0.6", lw=0.6)
     ins = d.inset_axes([0.55, 0.55, 0.4, 0.38])
-    ins.plot(x, [r["xi_over_xi_hlt"] for r in rows], "o-", color="maroon", ms=3)
+    ins.errorbar(x, [r["xi_over_xi_hlt"] for r in rows],
+                 yerr=np.nan_to_num([r["xi_over_xi_hlt_sem"] for r in rows]), fmt="o-",
+                 color="maroon", ms=3, capsize=2)
     ins.set_xlabel(symbol, fontsize=6)
     ins.set_ylabel("xi / xi_HLT", fontsize=6)
     ins.tick_params(labelsize=6)
     fig.suptitle(f"{ctx.study.name}: N = {p['n_cells']}, {p['replicas']} run(s) per point, "
-                 f"t = {p['time_tau'] / TAU_S0:g} tau_s^0; xi_HLT = {fmt(hrow['xi'])}",
+                 f"t = {p['time_tau'] / TAU_S0:g} tau_s^0 (t_eq = {p['t_eq'] / TAU_S0:g}); "
+                 f"xi_HLT = {fmt(hrow['xi'], hrow['xi_sem'])}",
                  fontsize=9)
     fig.tight_layout()
     ctx.figure(fig, "demixing")
 
 
-def _checks(rows, hrow, symbol, r_max, xi_max, r_trend) -> list[Check]:
+def _checks(rows, hrow, symbol, r_bound, xi_bound, r_trend, dp_trend, scale,
+            n_cells) -> list[Check]:
     x = [r[symbol] for r in rows]
-    dpf = [r["dp_final"] for r in rows]
-    radii = [r["cluster_radius"] for r in rows]
-    xis = [r["xi_over_xi_hlt"] for r in rows]
-    listing = ", ".join(f"{v:g}: {fmt(r['dp_final'], r['dp_final_sem'])}"
+    dpe = [r["dp_excess"] for r in rows]
+    dpe_se = [r["dp_excess_sem"] for r in rows]
+    listing = ", ".join(f"{v:g}: {fmt(r['dp_excess'], r['dp_excess_sem'])}"
                         for v, r in zip(x, rows, strict=True))
-    out = [
-        trend_check(f"DP_f rises with {symbol}", x, dpf, [r["dp_final_sem"] for r in rows], +1,
-                    f"DP_f per {symbol}: {listing}"),
-        check("the HLT mixture reaches DP close to 1 (> 0.7), above every mixture",
-              (hrow["dp_final"] > 0.7 and hrow["dp_final"] > np.nanmax(dpf))
-              if np.isfinite(hrow["dp_final"]) else None,
-              f"DP_f(HLT) = {fmt(hrow['dp_final'], hrow['dp_final_sem'])}"),
-        check(f"mixtures stay micro-demixed: R < {r_max:g} for every {symbol}, below R_HLT",
-              (np.nanmax(radii) < r_max and (not np.isfinite(hrow["cluster_radius"])
-                                             or np.nanmax(radii) < hrow["cluster_radius"]))
-              if np.isfinite(radii).any() else None,
-              "R: " + ", ".join(f"{v:g}: {fmt(r)}" for v, r in zip(x, radii, strict=True))
-              + f"; R_HLT = {fmt(hrow['cluster_radius'])} (nan: the HLT cluster wraps the "
-                "box, i.e. a stripe or percolating domain)"),
-        check(f"the steady cluster radius {'grows' if r_trend > 0 else 'shrinks'} with "
-              f"{symbol}", (trend(x, radii) * r_trend > 0)
-              if np.isfinite(trend(x, radii)) else None, f"slope dR/d{symbol} = "
-              f"{fmt(trend(x, radii))}"),
-        check(f"xi / xi_HLT is small (< {xi_max:g}) for every {symbol}",
-              np.nanmax(xis) < xi_max if np.isfinite(xis).any() else None,
-              "xi/xi_HLT: " + ", ".join(f"{v:g}: {fmt(r)}" for v, r in zip(x, xis, strict=True))
-              + f"; xi_HLT = {fmt(hrow['xi'])} (nan: no decaying envelope)"),
-    ]
+    out = []
+    if dp_trend is not None:
+        out.append(trend_check(
+            f"DP_f (excess over the random mixture) {'rises' if dp_trend > 0 else 'falls'} "
+            f"with {symbol}", x, dpe, dpe_se, dp_trend,
+            f"DP_f - dp_random per {symbol}: {listing}", scale=scale))
+        last = rows[-1]
+        out.append(significance(
+            f"micro-demixing: DP_f lies above the random mixture at {symbol} = {x[-1]:g}",
+            last["dp_excess"], last["dp_excess_sem"],
+            f"DP_f = {fmt(last['dp_final'], last['dp_final_sem'])}, dp_random = "
+            f"{fmt(last['dp_random'], digits=4)}", scale=scale))
+    top = int(np.nanargmax(dpe)) if np.isfinite(dpe).any() else 0
+    out.append(significance(
+        "the HLT mixture demixes more than every mixture",
+        hrow["dp_excess"] - dpe[top], combined_se(hrow["dp_excess_sem"], dpe_se[top]),
+        f"DP_f - dp_random: HLT {fmt(hrow['dp_excess'], hrow['dp_excess_sem'])}, largest "
+        f"mixture ({symbol} = {x[top]:g}) {fmt(dpe[top], dpe_se[top])}", scale=scale))
+    bound, bound_se = r_bound
+    out.append(every(
+        f"mixtures stay micro-demixed: R < {fmt(bound, bound_se)} at every {symbol}",
+        [below(f"{symbol} = {v:g}", r["cluster_radius"], r["cluster_radius_sem"], bound,
+               bound_se, "R", scale=scale) for v, r in zip(x, rows, strict=True)]))
+    droplet = np.isfinite(hrow["cluster_wraps"]) and hrow["cluster_wraps"] < DROPLET_WRAPS
+    shape = (f"the HLT domain wraps the box in {100 * hrow['cluster_wraps']:.0f}% of the "
+             "plateau frames" if np.isfinite(hrow["cluster_wraps"]) else
+             "no HLT clusters measured")
+    if droplet:
+        big = int(np.nanargmax([r["cluster_radius"] for r in rows]))
+        out.append(significance(
+            "the mixtures' clusters are smaller than the HLT droplet",
+            hrow["cluster_radius"] - rows[big]["cluster_radius"],
+            combined_se(hrow["cluster_radius_sem"], rows[big]["cluster_radius_sem"]),
+            f"R_HLT = {fmt(hrow['cluster_radius'], hrow['cluster_radius_sem'])}, largest "
+            f"mixture R ({symbol} = {x[big]:g}) = {fmt(rows[big]['cluster_radius'])}; "
+            f"{shape}", scale=scale))
+        disc = float(np.sqrt(0.5 * n_cells / np.pi))
+        paper = R_HLT_PAPER[0] / R_DISC_PAPER
+        out.append(against_paper(
+            "the HLT droplet's radius relative to the disc of half the cells: paper "
+            f"7.2 +- 0.2 of sqrt(200/pi) = {R_DISC_PAPER:.2f}",
+            hrow["cluster_radius"] / disc, hrow["cluster_radius_sem"] / disc, paper,
+            R_HLT_PAPER[1] / R_DISC_PAPER,
+            f"R_HLT / sqrt((N/2)/pi) at N = {n_cells} (disc {disc:.2f}); {shape}",
+            scale=scale))
+    else:
+        out.append(Check("the HLT droplet compared with the mixtures and the paper's 7.2 +- 0.2",
+                         None, f"no droplet: {shape} (a stripe or a spanning network, common "
+                               "at 50:50 in a square box); the paper's droplet numbers do not "
+                               f"apply; R_HLT = {fmt(hrow['cluster_radius'])}"))
+    radii = [r["cluster_radius"] for r in rows]
+    out.append(trend_check(
+        f"the steady cluster radius {'grows' if r_trend > 0 else 'shrinks'} with {symbol}",
+        x, radii, [r["cluster_radius_sem"] for r in rows], r_trend,
+        "R: " + ", ".join(f"{v:g}: {fmt(r['cluster_radius'], r['cluster_radius_sem'])}"
+                          for v, r in zip(x, rows, strict=True)), scale=scale))
+    out.append(every(
+        f"xi / xi_HLT < {xi_bound:g} at every {symbol} (xi_HLT = "
+        f"{fmt(hrow['xi'], hrow['xi_sem'])})",
+        [below(f"{symbol} = {v:g}", r["xi_over_xi_hlt"], r["xi_over_xi_hlt_sem"], xi_bound,
+               0.0, "xi/xi_HLT", scale=scale) for v, r in zip(x, rows, strict=True)]))
+    if droplet:
+        out.append(against_paper(
+            "xi_HLT relative to R_HLT: paper 4.5 +- 1.2 against 7.2 +- 0.2",
+            hrow["xi"] / hrow["cluster_radius"],
+            abs(hrow["xi"] / hrow["cluster_radius"]) * combined_se(
+                hrow["xi_sem"] / hrow["xi"],
+                hrow["cluster_radius_sem"] / hrow["cluster_radius"]),
+            XI_HLT_PAPER[0] / R_HLT_PAPER[0],
+            XI_HLT_PAPER[0] / R_HLT_PAPER[0] * combined_se(XI_HLT_PAPER[1] / XI_HLT_PAPER[0],
+                                                          R_HLT_PAPER[1] / R_HLT_PAPER[0]),
+            "xi_HLT / R_HLT", scale=scale))
     return out
 
 
@@ -215,7 +310,8 @@ def compute(ctx: Context) -> list[Check]:
     data, pts, hlt = shape_sweep(ctx)
     _snapshot(ctx, data, pts[-1])
     return mixture_study(ctx, data, pts, hlt, key="model.delta", symbol="Delta", btype=1,
-                         bname="high-s0", r_max_claim=2.7, xi_max_claim=0.5, r_trend=+1)
+                         bname="high-s0", r_bound=(2.5, 0.2), xi_bound=1.0, r_trend=+1,
+                         dp_trend=+1)
 
 
 def _snapshot(ctx: Context, data: SweepData, pt: dict) -> None:

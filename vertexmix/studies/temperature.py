@@ -1,10 +1,12 @@
 """Fig. S3: DP(t) at Delta = 0.2 for temperatures T = 0.005 .. 0.04, Table S1.
 
 Shape mixture ``s_av = 3.85, Delta = 0.2``, Ka = 100, dt = 0.001, 280 runs per T in the
-paper. The paper rescales time by ``tau_alpha ~ T^(-3/2)`` (Sussman 2018); the second
-panel plots DP against ``t (T / 0.01)^(3/2) / tau_s^0``. The paper: micro-demixing fades
-as T rises, DP -> 0 at the highest T (cells then cross the T1 barriers freely); the
-lowest temperatures have not reached a steady state.
+paper, equilibrated for ``t_eq``. The paper rescales time by ``tau_alpha ~ T^(-3/2)``
+(Sussman 2018); the second panel plots DP against ``t (T / 0.01)^(3/2) / tau_s^0``. The
+paper: "we have increased the temperature for the Delta = 0.2 mixtures and found DP to
+vanish at temperatures higher than the differential energy barrier"; the caption:
+"Increasing temperature, diminishes observed demixing". DP is compared with the random
+mixture of the same N (``DP_f - dp_random``): a DP that vanishes has no excess.
 """
 
 from __future__ import annotations
@@ -17,23 +19,24 @@ from .base import (
     Check,
     Context,
     Study,
-    check,
     colors,
     fmt,
     plt_figure,
+    run_scale,
+    significance,
     sim_core_hours,
     time_base,
     trend_check,
 )
 
-PAPER = {"n_cells": 400, "replicas": 280, "time_tau": 201_000.0, "dt": 0.001, "ka": 100.0,
+PAPER = {"n_cells": 400, "replicas": 280, "time_tau": 201_000.0,
+         "t_eq": 1000.0, "dt": 0.001, "ka": 100.0,
          "frames": 2000, "s_av": 3.85, "delta": 0.2,
          "temperature": [0.005, 0.01, 0.02, 0.03, 0.04]}
 QUICK = {**PAPER, "n_cells": 100, "replicas": 2, "time_tau": 6000.0, "frames": 200,
          "temperature": [0.005, 0.01, 0.02, 0.04]}
-TINY = {**PAPER, "n_cells": 36, "replicas": 1, "time_tau": 100.0, "frames": 20,
+TINY = {**PAPER, "n_cells": 36, "replicas": 1, "time_tau": 100.0, "t_eq": 10.0, "frames": 20,
         "temperature": [0.005, 0.04]}
-DP_ZERO = 0.03
 
 
 def cost(p: dict) -> float:
@@ -43,7 +46,8 @@ def cost(p: dict) -> float:
 
 def compute(ctx: Context) -> list[Check]:
     p = ctx.params
-    base = time_base(p["n_cells"], p["dt"], 0.01, p["time_tau"], p["frames"], ka=p["ka"],
+    base = time_base(p["n_cells"], p["dt"], 0.01, p["time_tau"], p["frames"],
+                     p["t_eq"], ka=p["ka"],
                      s0=p["s_av"], delta=p["delta"])
     pts = [{"dynamics.temperature": float(t)} for t in p["temperature"]]
     data = ctx.sweep("temperature", base, pts, p["replicas"])
@@ -53,22 +57,26 @@ def compute(ctx: Context) -> list[Check]:
     for pt, col in zip(pts, colors(len(pts), "coolwarm"), strict=True):
         t_val = pt["dynamics.temperature"]
         m, se, n = data.mean_sem(pt, "dp_final")
-        rows.append({"temperature": t_val, "dp_final": m, "dp_final_sem": se, "n_runs": n})
+        ex, ex_se, _ = data.mean_sem(pt, "dp_excess")
+        rows.append({"temperature": t_val, "dp_final": m, "dp_final_sem": se,
+                     "dp_random": data.mean_sem(pt, "dp_random")[0], "dp_excess": ex,
+                     "dp_excess_sem": ex_se, "n_runs": n})
         cv = data.curve(pt)
         if cv is None:
             continue
         t = cv["time"] / TAU_S0
         scaled = t * (t_val / 0.01) ** 1.5
-        a.plot(t, cv["dp.mean"], color=col, lw=1.2, label=f"T = {t_val:g}")
-        b.plot(scaled, cv["dp.mean"], color=col, lw=1.2)
+        a.plot(t, cv["dp_excess.mean"], color=col, lw=1.2, label=f"T = {t_val:g}")
+        b.plot(scaled, cv["dp_excess.mean"], color=col, lw=1.2)
         curve_rows += [{"temperature": t_val, "t_over_tau_s0": ti, "t_scaled": si, "dp": d,
-                        "dp_sem": s} for ti, si, d, s in zip(t, scaled, cv["dp.mean"],
-                                                             cv["dp.sem"], strict=True)]
+                        "dp_sem": s, "dp_excess": e} for ti, si, d, s, e in zip(
+                            t, scaled, cv["dp.mean"], cv["dp.sem"], cv["dp_excess.mean"],
+                            strict=True)]
     ctx.table("dp_final_vs_temperature", rows)
     ctx.table("curves", curve_rows)
     for ax in (a, b):
         ax.set_xscale("log")
-        ax.set_ylabel("demixing parameter DP")
+        ax.set_ylabel("DP - dp_random (excess over a random mixture)", fontsize=8)
         ax.axhline(0.0, color="0.6", lw=0.6)
     a.set_xlabel(TIME_LABEL)
     b.set_xlabel("t (T / 0.01)^(3/2) / tau_s^0   (tau_alpha ~ T^-3/2)")
@@ -77,16 +85,28 @@ def compute(ctx: Context) -> list[Check]:
                  f"{p['replicas']} run(s) per T", fontsize=9)
     fig.tight_layout()
     ctx.figure(fig, "dp_vs_temperature")
+    return checks(rows, run_scale(p))
+
+
+def checks(rows: list[dict], scale=None) -> list[Check]:
+    """The two statements of Fig. S3 from the per-T rows (``temperature``, ``dp_excess``,
+    ``dp_excess_sem``): DP_f falls as T rises (slope in ln T), and it vanishes at the
+    highest T, which fails when the excess there is more than 2 SE above zero and can
+    otherwise only be undecided (a vanishing value is consistent with zero, not proven)."""
     temps = [r["temperature"] for r in rows]
-    dpf = [r["dp_final"] for r in rows]
-    listing = ", ".join(f"{r['temperature']:g}: {fmt(r['dp_final'], r['dp_final_sem'])}"
+    ex = [r["dp_excess"] for r in rows]
+    se = [r["dp_excess_sem"] for r in rows]
+    listing = ", ".join(f"{r['temperature']:g}: {fmt(r['dp_excess'], r['dp_excess_sem'])}"
                         for r in rows)
-    return [trend_check("DP falls as T rises", np.log(temps), dpf,
-                        [r["dp_final_sem"] for r in rows], -1,
-                        f"DP_f per T: {listing}; slope is dDP_f / d ln T"),
-            check(f"at the highest T the mixture is fully mixed (|DP_f| < {DP_ZERO:g})",
-                  abs(dpf[-1]) < DP_ZERO if np.isfinite(dpf[-1]) else None,
-                  f"DP_f(T = {temps[-1]:g}) = {fmt(dpf[-1])}")]
+    top = significance(f"at the highest T = {temps[-1]:g} DP has vanished (no excess over "
+                       "the random mixture)", -ex[-1], se[-1],
+                       f"DP_f - dp_random = {fmt(ex[-1], se[-1])} (effect: minus the excess)",
+                       scale=scale)
+    if top.holds is True:  # an excess significantly below the random mixture: not "vanished"
+        top = Check(top.claim, None, top.detail + "; below the random mixture: undecided")
+    return [trend_check("DP_f (excess over the random mixture) falls as T rises", np.log(temps),
+                        ex, se, -1, f"DP_f - dp_random per T: {listing}; slope is "
+                        "d(DP_f - dp_random) / d ln T", scale=scale), top]
 
 
 STUDY = Study("temperature", "Fig. S3, Table S1",
