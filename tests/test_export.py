@@ -190,3 +190,21 @@ def test_vtk_and_xdmf_open_in_vtk_itself(traj, tmp_path):
         size.SetInputData(grid)
         size.Update()
         assert np.allclose(vtk_to_numpy(size.GetOutput().GetCellData().GetArray("Area")), areas)
+
+
+@pytest.mark.parametrize("spec, frames", [(None, [0, 1, 2, 3, 4]), ("1:", [1, 2, 3, 4]),
+                                          ("::2", [0, 2, 4]), ("-1", [4]), ("-2:", [3, 4]),
+                                          ("1:4:2", [1, 3])])
+def test_frame_selection(spec, frames):
+    from vertexmix.export.frames import frame_indices
+
+    assert list(frame_indices(5, spec)) == frames
+
+
+@pytest.mark.parametrize("spec", ["a:b", "5:", "::0", "1:2:3:4", "5", "-6"])
+def test_bad_frame_selections_are_refused(spec):
+    from vertexmix.errors import ConfigError
+    from vertexmix.export.frames import frame_indices
+
+    with pytest.raises(ConfigError, match="--frames"):
+        frame_indices(5, spec)
