@@ -12,7 +12,7 @@ import pytest
 
 from vertexmix import sweep
 from vertexmix.cli import main
-from vertexmix.errors import ConfigError
+from vertexmix.errors import ClaimError, ConfigError
 
 SWEEP = """
 [base]
@@ -159,3 +159,135 @@ def test_failed_runs_are_recorded_and_retried_on_request(tmp_path, capsys):
     assert main(["sweep", str(path), "--out", str(out), "--retry-failed", "--dry-run",
                  "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["n"] == 1
+
+
+@pytest.mark.parametrize("text,field", [
+    ('[grid]\n"model.delta" = [0.1, 0.1]\n', "repeats grid point 0"),
+    ('[grid]\n"model.delta" = [1, 1.0]\n', "repeats grid point 0"),
+    ('[grid]\n"model.delta" = [0.1]\n[[points]]\n"model.delta" = 0.1\n', "points[0]"),
+    ('grid = 3\n', "grid: expected a table"),
+    ('points = 3\n', "points: expected an array of tables"),
+    ('points = [3]\n', "points[0]"),
+    ('sweep = 3\n[grid]\n"model.ka" = [1.0]\n', "sweep: expected a table"),
+    ('base = 3\n[grid]\n"model.ka" = [1.0]\n', "base: expected a table"),
+    ('[grid]\n"model.ka" = [1.0]\n[sweep]\nreplicas = 100000000\n', "sweep.replicas"),
+    ('[grid]\n"model.ka" = [1.0, 2.0]\n[sweep]\nreplicas = 60000\n', "120,000 runs"),
+    ('[grid]\n"model.ka" = [1.0]\n[sweep]\nreplicas = inf\n', "sweep.replicas"),
+    ('[grid]\n"model.ka" = [1.0]\n[sweep]\nreplicas = nan\n', "sweep.replicas"),
+    ('[grid]\n"model.ka" = [1.0]\n[sweep]\nreplicas = "4"\n', "sweep.replicas"),
+    ('[grid]\n"model.ka" = [1.0]\n[sweep]\nseed = 1e400\n', "sweep.seed"),
+    ('[grid]\n"run.steps" = [1e30]\n', "run.steps"),
+    ('[grid]\n"tissue.cells" = [inf]\n', "tissue.cells"),
+    ('[grid]\n' + "\n".join(f'"model.{k}" = [{", ".join(str(i + 1) for i in range(40))}]'
+                            for k in ("ka", "kp", "gamma", "s0")) + "\n", "2,560,000 points"),
+])
+def test_sweep_files_that_would_collide_or_explode_are_refused(tmp_path, capsys, text, field):
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    out = tmp_path / "out"
+    assert main(["sweep", str(path), "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert field in err and len(err.splitlines()) == 1 and str(path) in err
+    assert not out.exists()
+
+
+def test_bad_sweep_flags_and_folders(tmp_path, capsys):
+    spec = sweep_file(tmp_path)
+    for args, culprit in ((["--out", "", str(spec)], "--out"),
+                          (["--out", str(tmp_path / "o"), "--workers", "inf", str(spec)],
+                           "--workers"),
+                          (["--out", str(tmp_path / "o"), "--workers", "0", str(spec)],
+                           "--workers")):
+        with pytest.raises(SystemExit) as exc:
+            raise SystemExit(main(["sweep"] + args))
+        assert exc.value.code == 2
+        err = capsys.readouterr().err.strip()
+        assert culprit in err and len(err.splitlines()) == 1
+    assert not (tmp_path / "o").exists()
+    manifest = tmp_path / "m"
+    manifest.mkdir()
+    (manifest / "manifest.json").write_text("[1, 2]")
+    for cmd in ("status", "collect"):
+        assert main(["sweep", cmd, str(manifest)]) == 2
+        err = capsys.readouterr().err.strip()
+        assert "not a vertexmix sweep manifest" in err and len(err.splitlines()) == 1
+    assert sorted(p.name for p in manifest.iterdir()) == ["manifest.json"]
+
+
+def test_collect_does_not_report_runs_whose_folders_are_gone(tmp_path, capsys):
+    out = tmp_path / "out"
+    spec = sweep.load(sweep_file(tmp_path, steps=200, analyses="[]"))
+    sweep.execute(spec, out, workers=2)
+    gone = sorted((out / "runs").iterdir())[0]
+    import shutil
+
+    shutil.rmtree(gone)
+    rows = {r["run_id"]: r["status"] for r in sweep.collect(out)["runs"]}
+    assert rows[gone.name] == "missing" and list(rows.values()).count("done") == 7
+    assert main(["sweep", "status", str(out), "--json"]) == 0
+    status = json.loads(capsys.readouterr().out)
+    assert status["done"] == 7 and status["missing"] == 1
+    manifest = sweep.execute(spec, out, workers=1)  # a rerun redoes it
+    assert manifest["todo"] == [gone.name] and sweep.status_counts(manifest) == {"done": 8}
+
+
+def test_a_run_folder_in_use_is_left_alone_and_retried_later(tmp_path):
+    from vertexmix.claim import Claim
+
+    out = tmp_path / "out"
+    spec = sweep.load(sweep_file(tmp_path, steps=200, analyses="[]"))
+    busy = spec.runs()[0].run_id
+    with Claim(out / "runs" / busy):  # another live process holds that folder
+        manifest = sweep.execute(spec, out, workers=2)
+        entry = manifest["runs"][busy]
+        assert entry["status"] == "interrupted" and "in use by process" in entry["error"]
+        assert not (out / "runs" / busy / "trajectory.h5").exists()
+    with Claim(out), pytest.raises(ClaimError, match="in use by process"):  # one sweep a folder
+        sweep.execute(spec, out, workers=1)
+    manifest = sweep.execute(spec, out, workers=2)
+    assert manifest["todo"] == [busy] and sweep.status_counts(manifest) == {"done": 8}
+
+
+def _alive(pid):
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    with open(f"/proc/{pid}/stat") as fh:  # a zombie is dead
+        return fh.read().split(")")[-1].split()[0] != "Z"
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
+def test_a_sweep_killed_alone_takes_its_workers_with_it(tmp_path, reference):
+    """kill -9 of the coordinator only (not its process group): the workers must die too,
+    and an immediate rerun, which takes over the dead runs' folders, equals a sweep that was
+    never stopped."""
+    from vertexmix.claim import read_owner
+
+    out = tmp_path / "out"
+    cmd = [sys.executable, "-m", "vertexmix.cli", "sweep", str(sweep_file(tmp_path)),
+           "--out", str(out), "--workers", "2"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    workers = set()
+    deadline = time.time() + 120
+    while time.time() < deadline and (len(workers) < 2 or not list(out.glob(
+            "runs/*/result.json"))):
+        for lock in out.glob("runs/*/.vertexmix.lock"):
+            owner = read_owner(lock.parent)
+            if owner and owner["pid"] != proc.pid:
+                workers.add(owner["pid"])
+        time.sleep(0.02)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert len(workers) == 2
+    deadline = time.time() + 10
+    while any(_alive(p) for p in workers) and time.time() < deadline:
+        time.sleep(0.05)
+    assert not any(_alive(p) for p in workers), "workers outlived their sweep"
+    done_before = len(list(out.glob("runs/*/result.json")))
+    assert done_before < 8
+    manifest = sweep.execute(sweep.load(sweep_file(tmp_path)), out, workers=2)
+    assert len(manifest["todo"]) == 8 - done_before
+    assert sweep.status_counts(manifest) == {"done": 8}
+    assert physics(out) == reference

@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
-import json
 import sys
 
+from ..atomic import to_json
+from ..errors import ConfigError
+from ..validate import argtype, whole_number
 from .common import add_json_flag
 
 
@@ -20,7 +22,8 @@ def register(sub) -> None:
     p.add_argument("--scheduler", metavar="ADDRESS",
                    help="Dask scheduler address, e.g. tcp://10.0.0.5:8786 (default: local "
                         "processes)")
-    p.add_argument("--workers", type=int, metavar="N",
+    p.add_argument("--workers", type=argtype(whole_number, "--workers", lo=1, hi=4096),
+                   metavar="N",
                    help="local worker processes (default: the number of cores)")
     p.add_argument("--retry-failed", action="store_true", help="redo runs that failed")
     p.add_argument("--dry-run", action="store_true", help="list what would run, run nothing")
@@ -36,12 +39,14 @@ def register(sub) -> None:
 
 def main(args) -> int:
     from .. import sweep
+    from ..runner import check_out
 
     if args.target in ("status", "collect"):
         if not args.folder:
-            raise ValueError(f"sweep {args.target}: give the sweep folder DIR")
+            raise ConfigError(f"sweep {args.target}: give the sweep folder DIR")
         if args.target == "status":
-            return _status(sweep.load_manifest(args.folder), args.json)
+            return _status(sweep.refresh(args.folder, sweep.load_manifest(args.folder)),
+                           args.json)
         result = sweep.collect(args.folder)
         summary = {"runs": len(result["runs"]), "points": len(result["points"]),
                    "curves": sorted(result["curves"]),
@@ -53,10 +58,9 @@ def main(args) -> int:
             save_sweep_plot(result["points"], summary["plot"], args.plot_quantity)
         _emit(summary, args.json)
         return 0
-    if not args.out:
-        raise ValueError("sweep: --out DIR is required to run a sweep")
-    if args.workers is not None and args.workers < 1:
-        raise ValueError(f"--workers: must be >= 1, got {args.workers}")
+    if args.out is None:
+        raise ConfigError("sweep: --out DIR is required to run a sweep")
+    check_out(args.out)
     spec = sweep.load(args.target)
     manifest = sweep.execute(spec, args.out, scheduler=args.scheduler, workers=args.workers,
                              retry_failed=args.retry_failed, dry_run=args.dry_run,
@@ -81,7 +85,7 @@ def _status(manifest: dict, as_json: bool) -> int:
 
 def _emit(obj: dict, as_json: bool) -> None:
     if as_json:
-        print(json.dumps(obj))
+        print(to_json(obj))
         return
     for key, value in obj.items():
         if isinstance(value, list):

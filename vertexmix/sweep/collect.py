@@ -2,7 +2,8 @@
 
 ``collect(OUT)`` writes into ``OUT/collected/``:
 
-* ``runs.csv``: one row per run (done or not): ``run_id, status, replica, seed``, the point's
+* ``runs.csv``: one row per run (done or not; ``missing`` when the manifest says done but
+  its ``result.json`` is gone): ``run_id, status, replica, seed``, the point's
   parameters (``model.delta``...), the run summary (``energy``, ``t1_count``...) and, when
   analysed, the analysis summary (``dp_final``, ``d_eff``, ``xi``...; nested values flattened
   as ``d_eff_by_type.0``). ``runs.parquet`` too when pyarrow is installed.
@@ -25,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from ..atomic import atomic_path, write_text
-from .execute import RESULT, load_manifest
+from .execute import RESULT, load_manifest, refresh
 from .spec import run_id
 
 RUN_KEYS = ("run_id", "status", "replica", "seed")
@@ -125,7 +126,7 @@ def _curves(out: Path, rows: list[dict], param_keys: list[str]) -> dict[str, dic
 def collect(out: str | Path) -> dict:
     """Write ``OUT/collected/`` (module doc) and return ``{"runs", "points", "curves"}``."""
     out = Path(out)
-    manifest = load_manifest(out)
+    manifest = refresh(out, load_manifest(out))  # a run whose folder is gone is not done
     rows = _rows(out, manifest)
     param_keys = sorted({k for e in manifest["runs"].values() for k in e["point"]})
     columns = list(RUN_KEYS) + param_keys + sorted(

@@ -10,23 +10,36 @@ Layout of the sweep folder ``OUT``::
 A run is *done* when its ``result.json`` exists: the disk, not the manifest, is the truth,
 so a crash of the coordinator loses nothing. Rerunning the same sweep skips done runs,
 resumes interrupted ones from their checkpoints (bit for bit the same as never stopping),
-and redoes failed ones only with ``retry_failed`` (a failure such as an unstable time
-step is deterministic and would fail again). Only the coordinator writes the manifest.
+and redoes failed ones only with ``retry_failed``. A run stopped by its surroundings (a
+killed or lost worker, a full disk or another file-system error, a folder in use by another
+process, no memory: :data:`TRANSIENT`) is *interrupted* and runs again on the next rerun;
+only the other errors (an unstable time step, a bad configuration), which the same run
+would meet again, make it *failed*.
+
+Claims (:mod:`vertexmix.claim`): the coordinator holds ``OUT`` for the sweep's lifetime
+(a second ``vertexmix sweep`` on it is refused), each run holds its run folder. A claim
+dies with its process, so a rerun takes over the folders of a killed sweep and resumes them.
 
 Local execution uses ``spawn``ed worker processes (numba's threading layer aborts in
 forked children), one single-threaded simulation per core; numba kernels are compiled once
-per worker, from the on-disk cache. A worker that dies (killed, out of memory) breaks the
-pool: the runs it held are marked interrupted and resubmitted to a new pool, at most
-``MAX_POOL_RESTARTS`` times. On a Dask cluster the scheduler reschedules a killed worker's
-task by itself.
+per worker, from the on-disk cache. Workers die with the coordinator: on Linux the kernel
+kills them when it dies (``PR_SET_PDEATHSIG``), and everywhere a watchdog thread in each
+worker exits when its parent is gone, so a killed sweep leaves no worker behind to race
+the rerun. A worker that dies (killed, out of memory) breaks the pool: the runs it held are
+marked interrupted and resubmitted to a new pool, at most ``MAX_POOL_RESTARTS`` times. On
+a Dask cluster the scheduler reschedules a killed worker's task by itself.
 """
 
 from __future__ import annotations
 
+import contextlib
+import ctypes
 import json
 import multiprocessing
 import os
+import signal
 import sys
+import threading
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
@@ -35,24 +48,54 @@ from pathlib import Path
 import numpy as np
 
 from .. import __version__
-from ..atomic import atomic_path, write_text
-from ..errors import ConfigError, TrajectoryError
+from ..atomic import atomic_path, to_json, write_text
+from ..claim import claim
+from ..errors import ClaimError, ConfigError, TrajectoryError
 from .spec import RunSpec, Sweep
 
 MAX_POOL_RESTARTS = 3
 RESULT = "result.json"
+TRANSIENT = (ClaimError, OSError, MemoryError, BrokenProcessPool)
+"""Errors that come from the run's surroundings, not from the run: it is retried."""
+WATCHDOG_SECONDS = 0.5
+_PR_SET_PDEATHSIG = 1
+
+
+def _die_with(parent: int) -> None:
+    """Worker initializer: exit when the process ``parent`` (the coordinator) dies."""
+    with contextlib.suppress(OSError, AttributeError):  # Linux only
+        ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGKILL)
+    if os.getppid() != parent:  # it died before the signal was armed
+        os._exit(1)
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(WATCHDOG_SECONDS)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="vertexmix-parent-watchdog", daemon=True).start()
+
+
+def _resumable(folder: Path, spec: RunSpec) -> bool:
+    """Whether ``folder`` holds a start of this very run (else it is started afresh)."""
+    from ..runner import stored_config
+
+    try:
+        return stored_config(folder) == spec.config
+    except (TrajectoryError, ConfigError):
+        return False
 
 
 def run_one(spec: RunSpec, root: str) -> dict:
     """Run (or resume) one sweep run and write its ``result.json``; returns the result."""
-    from ..runner import CHECKPOINT, TRAJECTORY, run_folder
+    from ..runner import TRAJECTORY, run_folder
 
     folder = Path(root) / "runs" / spec.run_id
     sim = None
-    if (folder / CHECKPOINT).exists() and (folder / TRAJECTORY).exists():
+    if _resumable(folder, spec):
         try:
             sim = run_folder(None, folder, resume=True)
-        except (TrajectoryError, OSError, KeyError):
+        except TrajectoryError:
             sim = None  # an unreadable leftover: start again
     if sim is None:
         sim = run_folder(spec.config, folder, overwrite=True)
@@ -67,7 +110,7 @@ def run_one(spec: RunSpec, root: str) -> dict:
             np.savez(fh, time=analysis.times, dp=analysis.dp, dp_by_type=analysis.dp_by_type,
                      cluster_radius=analysis.cluster_radius, msd_t=analysis.msd.t,
                      msd=analysis.msd.msd)
-    write_text(folder / RESULT, json.dumps(result, indent=1, default=float) + "\n")
+    write_text(folder / RESULT, to_json(result, indent=1) + "\n")
     return result
 
 
@@ -76,13 +119,32 @@ def _manifest_path(out: Path) -> Path:
 
 
 def load_manifest(out: str | Path) -> dict:
+    """The manifest of the sweep folder ``out``, checked for the keys vertexmix reads."""
     path = _manifest_path(Path(out))
     if not path.exists():
         raise ConfigError(f"{path}: no sweep manifest here (run `vertexmix sweep` first)")
     try:
-        return json.loads(path.read_text())
-    except json.JSONDecodeError as exc:
+        manifest = json.loads(path.read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
         raise ConfigError(f"{path}: not valid JSON: {exc}") from None
+    runs = manifest.get("runs") if isinstance(manifest, dict) else None
+    if not isinstance(runs, dict) or not all(
+            isinstance(e, dict) and {"status", "point", "replica", "seed"} <= set(e)
+            and isinstance(e["point"], dict) for e in runs.values()):
+        raise ConfigError(f"{path}: not a vertexmix sweep manifest (expected an object whose "
+                          "'runs' maps run ids to status, point, replica and seed)")
+    return manifest
+
+
+def refresh(out: str | Path, manifest: dict) -> dict:
+    """Bring the statuses of ``manifest`` in line with the disk: *done* iff the run's
+    ``result.json`` exists, and *missing* for a run recorded done whose files are gone."""
+    for rid, entry in manifest["runs"].items():
+        if (Path(out) / "runs" / rid / RESULT).exists():
+            entry["status"] = "done"
+        elif entry["status"] == "done":
+            entry["status"] = "missing"
+    return manifest
 
 
 def _prepare_manifest(sweep: Sweep, out: Path, runs: list[RunSpec]) -> dict:
@@ -100,7 +162,7 @@ def _prepare_manifest(sweep: Sweep, out: Path, runs: list[RunSpec]) -> dict:
         done = (out / "runs" / spec.run_id / RESULT).exists()
         if done:
             entry["status"] = "done"
-        elif entry["status"] in ("running", "done"):
+        elif entry["status"] in ("running", "done", "missing"):
             entry["status"] = "interrupted"
     manifest["vertexmix_version"] = __version__
     return manifest
@@ -142,7 +204,8 @@ def _finish(manifest: dict, spec: RunSpec, error: BaseException | None, seconds:
     if error is None:
         entry.update(status="done", error=None, seconds=round(seconds, 3))
     else:
-        entry.update(status="failed", error=f"{type(error).__name__}: {error}")
+        status = "interrupted" if isinstance(error, TRANSIENT) else "failed"
+        entry.update(status=status, error=f"{type(error).__name__}: {error}")
 
 
 def execute(sweep: Sweep, out: str | Path, *, scheduler: str | None = None,
@@ -155,22 +218,26 @@ def execute(sweep: Sweep, out: str | Path, *, scheduler: str | None = None,
         manifest = _prepare_manifest(sweep, out, runs) if _manifest_path(out).exists() else {
             "runs": {s.run_id: {"status": "pending", "point": s.point, "replica": s.replica,
                                 "seed": s.config["run"]["seed"]} for s in runs}}
-    else:
-        out.mkdir(parents=True, exist_ok=True)
+        return _plan(manifest, runs, retry_failed)
+    with claim(out):
         manifest = _prepare_manifest(sweep, out, runs)
         _save(out, manifest)
+        _plan(manifest, runs, retry_failed)
+        todo = [s for s in runs if s.run_id in set(manifest["todo"])]
+        if todo:
+            bar = _Progress(len(runs), status_counts(manifest).get("done", 0), progress)
+            if scheduler:
+                _run_dask(todo, out, manifest, scheduler, bar)
+            else:
+                _run_local(todo, out, manifest, workers or os.cpu_count() or 1, bar)
+            if progress:
+                sys.stderr.write("\n")
+    return manifest
+
+
+def _plan(manifest: dict, runs: list[RunSpec], retry_failed: bool) -> dict:
     wanted = {"pending", "interrupted"} | ({"failed"} if retry_failed else set())
-    todo = [s for s in runs if manifest["runs"][s.run_id]["status"] in wanted]
-    manifest["todo"] = [s.run_id for s in todo]
-    if dry_run or not todo:
-        return manifest
-    bar = _Progress(len(runs), status_counts(manifest).get("done", 0), progress)
-    if scheduler:
-        _run_dask(todo, out, manifest, scheduler, bar)
-    else:
-        _run_local(todo, out, manifest, workers or os.cpu_count() or 1, bar)
-    if progress:
-        sys.stderr.write("\n")
+    manifest["todo"] = [s.run_id for s in runs if manifest["runs"][s.run_id]["status"] in wanted]
     return manifest
 
 
@@ -181,7 +248,8 @@ def _run_local(todo: list[RunSpec], out: Path, manifest: dict, workers: int, bar
         if not pending:
             return
         broken = []
-        with ProcessPoolExecutor(max_workers=min(workers, len(pending)), mp_context=ctx) as pool:
+        with ProcessPoolExecutor(max_workers=min(workers, len(pending)), mp_context=ctx,
+                                 initializer=_die_with, initargs=(os.getpid(),)) as pool:
             started = time.perf_counter()
             futures = {pool.submit(run_one, s, str(out)): s for s in pending}
             for s in pending:
@@ -200,7 +268,7 @@ def _run_local(todo: list[RunSpec], out: Path, manifest: dict, workers: int, bar
                 _save(out, manifest)
                 bar.show(manifest)
         pending = broken
-    for spec in pending:
+    for spec in pending:  # not deterministic: it stays interrupted, for the next rerun
         _finish(manifest, spec, RuntimeError("its worker process died repeatedly"), 0.0)
     _save(out, manifest)
 

@@ -24,7 +24,10 @@
 Replica ``k`` gets the seed ``SeedSequence(seed, spawn_key=(k,))`` at every point (common
 random numbers: all points of one replica start from the same tiling and noise stream,
 which makes differences between points less noisy). Every run is validated before anything
-runs; an unknown parameter, an empty grid or a bad replica count is a ``ConfigError``.
+runs; an unknown parameter, an empty grid, a bad replica count, a table that is not a
+table, more than :data:`MAX_RUNS` runs, or two points that give the same run (a value
+listed twice, a point both in the grid and in ``[[points]]``: they would share a folder)
+is a ``ConfigError``.
 """
 
 from __future__ import annotations
@@ -33,6 +36,7 @@ import copy
 import hashlib
 import itertools
 import json
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -40,9 +44,13 @@ import numpy as np
 
 from .. import config as cfgmod
 from ..errors import ConfigError
+from ..validate import whole_number
 
 ANALYSES = ("demixing",)
 SWEEP_KEYS = {"replicas", "seed", "analyses"}
+MAX_RUNS = 100_000
+"""Runs in one sweep at most (points x replicas): the manifest and the run specifications
+are held in memory (about 2 kB a run); the paper's largest ensembles are a few thousand."""
 
 
 @dataclass(frozen=True)
@@ -102,50 +110,98 @@ def _check_key(key: str, where: str) -> None:
         raise ConfigError(f"{where}run.seed is set per replica; use [sweep] seed")
 
 
+def _table(raw: dict, name: str, where: str, kind=dict):
+    value = raw.get(name, kind())
+    if not isinstance(value, kind):
+        shape = f"a table ([{name}])" if kind is dict else "an array of tables ([[points]])"
+        raise ConfigError(f"{where}{name}: expected {shape}, got {value!r}")
+    return value
+
+
+def _grid_points(grid: dict, where: str) -> list[dict]:
+    for key, values in grid.items():
+        _check_key(key, where)
+        if not isinstance(values, list) or not values:
+            raise ConfigError(f"{where}grid {key!r}: expected a non-empty list of values")
+    size = math.prod(len(v) for v in grid.values())
+    if size > MAX_RUNS:
+        raise ConfigError(f"{where}[grid]: {size:,} points; a sweep holds at most "
+                          f"{MAX_RUNS:,} runs")
+    keys = list(grid)
+    return [dict(zip(keys, combo, strict=True))
+            for combo in itertools.product(*(grid[k] for k in keys))]
+
+
+def _describe(i: int, n_grid: int) -> str:
+    return f"grid point {i}" if i < n_grid else f"points[{i - n_grid}]"
+
+
+def _check_distinct(sweep: Sweep, n_grid: int, where: str) -> None:
+    """Two points with one run id would write one folder; two with one configuration
+    would run the same simulation twice: both are refused, naming the two points."""
+    seen_ids: dict[str, int] = {}
+    seen_cfgs: dict[str, int] = {}
+    for i, point in enumerate(sweep.points):
+        rid = run_id(point, 0)
+        cfg = copy.deepcopy(sweep.base)
+        for key, value in point.items():
+            section, name = key.split(".")
+            cfg.setdefault(section, {})[name] = value
+        text = json.dumps(cfgmod.validate(cfg, where=f"{where}{_describe(i, n_grid)}: "),
+                          sort_keys=True)
+        for table, key in ((seen_ids, rid), (seen_cfgs, text)):
+            if key in table:
+                raise ConfigError(f"{where}{_describe(i, n_grid)} {point} repeats "
+                                  f"{_describe(table[key], n_grid)} "
+                                  f"{sweep.points[table[key]]}: every point must be a "
+                                  "different run (list each value once)")
+            table[key] = i
+
+
 def parse(raw: dict, where: str = "") -> Sweep:
     """Validate a sweep table (as read from TOML) and expand its points."""
     unknown = set(raw) - {"base", "grid", "points", "sweep"}
     if unknown:
         raise ConfigError(f"{where}unknown section(s) {sorted(unknown)} "
                           "(known: base, grid, points, sweep)")
-    base = raw.get("base", {})
+    base = _table(raw, "base", where)
     cfgmod.validate(base, where=f"{where}[base] ")
-    sweep = raw.get("sweep", {})
+    sweep = _table(raw, "sweep", where)
     bad = set(sweep) - SWEEP_KEYS
     if bad:
         raise ConfigError(f"{where}unknown key(s) in [sweep]: {sorted(bad)}")
-    replicas = sweep.get("replicas", 1)
-    if isinstance(replicas, bool) or not isinstance(replicas, int) or replicas < 1:
-        raise ConfigError(f"{where}sweep.replicas: expected a whole number >= 1, got {replicas!r}")
-    seed = sweep.get("seed", 1)
-    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        raise ConfigError(f"{where}sweep.seed: expected a whole number >= 0, got {seed!r}")
+    replicas = _count(f"{where}sweep.replicas", sweep.get("replicas", 1), lo=1, hi=MAX_RUNS)
+    seed = _count(f"{where}sweep.seed", sweep.get("seed", 1), lo=0)
     analyses = sweep.get("analyses", [])
     if not isinstance(analyses, list) or any(a not in ANALYSES for a in analyses):
         raise ConfigError(f"{where}sweep.analyses: expected a list from {ANALYSES}, "
                           f"got {analyses!r}")
-    grid = raw.get("grid", {})
-    points_raw = raw.get("points", [])
+    grid = _table(raw, "grid", where)
+    points_raw = _table(raw, "points", where, kind=list)
     if not grid and not points_raw:
         raise ConfigError(f"{where}the sweep has no [grid] and no [[points]]: nothing to run")
-    points: list[dict] = []
-    if grid:
-        for key, values in grid.items():
-            _check_key(key, where)
-            if not isinstance(values, list) or not values:
-                raise ConfigError(f"{where}grid {key!r}: expected a non-empty list of values")
-        keys = list(grid)
-        points += [dict(zip(keys, combo, strict=True))
-                   for combo in itertools.product(*(grid[k] for k in keys))]
+    points = _grid_points(grid, where) if grid else []
+    n_grid = len(points)
     for i, point in enumerate(points_raw):
         if not isinstance(point, dict) or not point:
             raise ConfigError(f"{where}points[{i}]: expected a table of section.key = value")
         for key in point:
             _check_key(key, where)
         points.append(dict(point))
+    if len(points) * replicas > MAX_RUNS:
+        raise ConfigError(f"{where}sweep.replicas: {len(points):,} points x {replicas:,} "
+                          f"replicas = {len(points) * replicas:,} runs; a sweep holds at most "
+                          f"{MAX_RUNS:,}")
     sweep_obj = Sweep(base, points, replicas, seed, tuple(analyses), raw)
+    _check_distinct(sweep_obj, n_grid, where)
     sweep_obj.runs()  # validates every run configuration before anything runs
     return sweep_obj
+
+
+def _count(name: str, value, **bounds) -> int:
+    if isinstance(value, str):  # a TOML string is not a number (whole_number parses "4")
+        raise ConfigError(f"{name}: expected a whole number, got {value!r}")
+    return whole_number(name, value, **bounds)
 
 
 def load(path: str | Path) -> Sweep:
