@@ -260,7 +260,8 @@ def test_deff_ka_barely_check_fails_when_ka_matters():
 def _mixture_row(x, dpe, r, wraps=0.0, xi=1.0):
     return {"Delta": x, "dp_final": dpe - 0.01, "dp_final_sem": 0.002, "dp_random": -0.01,
             "dp_excess": dpe, "dp_excess_sem": 0.002, "cluster_radius": r,
-            "cluster_radius_sem": 0.05, "cluster_wraps": wraps, "xi": xi, "xi_sem": 0.05,
+            "cluster_radius_sem": 0.05, "cluster_wraps": wraps, "n_runs": 4,
+            "droplet_runs": 0 if wraps >= 0.5 else 4, "xi": xi, "xi_sem": 0.05,
             "xi_over_xi_hlt": xi / 4.0, "xi_over_xi_hlt_sem": 0.02}
 
 

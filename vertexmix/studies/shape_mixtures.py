@@ -37,6 +37,7 @@ from .base import (
     combined_se,
     every,
     fmt,
+    mean_sem,
     plt_figure,
     run_scale,
     significance,
@@ -84,8 +85,9 @@ R_DISC_PAPER = float(np.sqrt(200 / np.pi))
 XI_HLT_PAPER = (4.5, 1.2)
 """The paper's HLT decay length xi_HLT = 4.5 +- 1.2 (N = 400)."""
 DROPLET_WRAPS = 0.5
-"""The HLT domain is a droplet when a cluster of the dispersed type wraps the box in fewer
-than half of the plateau frames; otherwise it is a stripe or a spanning network."""
+"""An HLT run formed a droplet when a cluster of its dispersed type wraps the box in fewer
+than half of the plateau frames; otherwise its domain is a stripe or a spanning network and
+it gives no droplet radius."""
 
 
 def point_row(data: SweepData, pt: dict, btype: int | None) -> dict:
@@ -94,16 +96,25 @@ def point_row(data: SweepData, pt: dict, btype: int | None) -> dict:
     from ..analysis import structure
 
     dpf, dpe, base = (data.mean_sem(pt, k) for k in ("dp_final", "dp_excess", "dp_random"))
-    if btype is None:
-        r, wraps = data.mean_sem(pt, "cluster_radius"), data.mean_sem(pt, "cluster_wraps")
+    droplets = None
+    if btype is None:  # the HLT: radii from the runs whose dispersed domain is a droplet
+        wraps = data.mean_sem(pt, "cluster_wraps")
+        radii = data.values(pt, "cluster_radius")
+        rgs = data.values(pt, "cluster_radius_gyration")
+        drop = data.values(pt, "cluster_wraps") < DROPLET_WRAPS
+        droplets = int(drop.sum())
+        r, rg = mean_sem(radii[drop]), mean_sem(rgs[drop])
     else:
         r = data.plateau(pt, "cluster_radius", btype)
+        rg = data.plateau(pt, "cluster_radius_gyration", btype)
         wraps = data.plateau(pt, "cluster_wraps", btype)
     runs = data.analyses(pt)
     gr = structure.average([a.gr for a in runs]) if runs else None
     return {"dp_final": dpf[0], "dp_final_sem": dpf[1], "dp_random": base[0],
             "dp_excess": dpe[0], "dp_excess_sem": dpe[1], "n_runs": dpf[2],
-            "cluster_radius": r[0], "cluster_radius_sem": r[1], "cluster_wraps": wraps[0],
+            "cluster_radius": r[0], "cluster_radius_sem": r[1],
+            "cluster_radius_gyration": rg[0], "cluster_radius_gyration_sem": rg[1],
+            "cluster_wraps": wraps[0], "droplet_runs": "" if droplets is None else droplets,
             "_gr": gr}
 
 
@@ -192,6 +203,8 @@ def _plot(ctx, rows, hrow, curves, symbol, btype, bname) -> None:
     a.set_xlabel(TIME_LABEL)
     a.set_ylabel("demixing parameter DP")
     a.legend(fontsize=6)
+    for ax in (a, c):
+        ax.axvline(p["t_eq"] / TAU_S0, color="0.5", ls="--", lw=0.8)
     a.axhline(rows[0]["dp_random"], color="0.5", ls=":", lw=0.8,
               label=f"random mixture {fmt(rows[0]['dp_random'], digits=2)}")
     x = [r[symbol] for r in rows]
@@ -254,10 +267,11 @@ def _checks(rows, hrow, symbol, r_bound, xi_bound, r_trend, dp_trend, scale,
         f"mixtures stay micro-demixed: R < {fmt(bound, bound_se)} at every {symbol}",
         [below(f"{symbol} = {v:g}", r["cluster_radius"], r["cluster_radius_sem"], bound,
                bound_se, "R", scale=scale) for v, r in zip(x, rows, strict=True)]))
-    droplet = np.isfinite(hrow["cluster_wraps"]) and hrow["cluster_wraps"] < DROPLET_WRAPS
+    droplet = bool(hrow["droplet_runs"]) and np.isfinite(hrow["cluster_radius"])
     shape = (f"the HLT domain wraps the box in {100 * hrow['cluster_wraps']:.0f}% of the "
-             "plateau frames" if np.isfinite(hrow["cluster_wraps"]) else
-             "no HLT clusters measured")
+             f"plateau frames; {hrow['droplet_runs']} of {hrow['n_runs']} HLT runs formed a "
+             f"droplet (wrapping in < {100 * DROPLET_WRAPS:.0f}% of the frames) and give R_HLT"
+             if np.isfinite(hrow["cluster_wraps"]) else "no HLT clusters measured")
     if droplet:
         big = int(np.nanargmax([r["cluster_radius"] for r in rows]))
         out.append(significance(
