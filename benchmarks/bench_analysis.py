@@ -19,7 +19,6 @@ from time import perf_counter
 
 import vertexmix as vm
 from vertexmix.analysis import demixing_by_type, demixing_parameter, find_clusters
-from vertexmix.analysis.mixing import tissue_neighbor_pairs
 from vertexmix.analysis.structure import pair_correlation
 from vertexmix.analysis.trajectory import analyze_trajectory, frame_observables
 from vertexmix.io import TrajectoryWriter
@@ -33,12 +32,11 @@ def per_call_ms(fn, repeat: int = 300) -> float:
 def bench_frame(n: int = 400) -> dict[str, float]:
     t = vm.assign_types(vm.random_tissue(n, seed=1), "random", seed=1)
     c = vm.cell_centroids(t)
-    pairs = tissue_neighbor_pairs(t)
+    pairs = t.cell_neighbor_pairs()
     r_max = 0.5 * float(t.box.min())
     n_bins = int(round(r_max / 0.05))
     parts = {
-        "neighbour pairs (numba)": lambda: tissue_neighbor_pairs(t),
-        "neighbour pairs (Tissue.cell_neighbor_pairs)": lambda: t.cell_neighbor_pairs(),
+        "neighbour pairs (Tissue.cell_neighbor_pairs, numba)": lambda: t.cell_neighbor_pairs(),
         "centroids": lambda: vm.cell_centroids(t),
         "DP + per-type DP": lambda: (demixing_parameter(t.cell_types, pairs),
                                      demixing_by_type(t.cell_types, pairs)),
@@ -65,7 +63,7 @@ def bench_trajectory(frames: int, n: int = 400) -> dict[str, float]:
         sim.run(5 * (frames - 1))
         writer.close()
         t0 = perf_counter()
-        analyze_trajectory(path)
+        analyze_trajectory(path, t_eq=0)
         wall = perf_counter() - t0
     return {"frames": frames, "wall_s": wall, "ms_per_frame": wall / frames * 1e3,
             "extrapolated_10k_frames_s": wall / frames * 1e4}

@@ -5,16 +5,18 @@ transport (MSD, D_eff, t_1/2). Functions take plain arrays so that tissues from 
 
 from .mixing import (
     Clusters,
+    demixing_baseline,
     demixing_by_type,
     demixing_parameter,
     find_clusters,
     local_demixing,
     neighbor_counts,
+    random_demixing,
 )
 from .structure import PairCorrelation, average, decay_length, fit_envelope, pair_correlation
 
 __all__ = [
-    "Clusters", "PairCorrelation", "average", "decay_length", "demixing_by_type",
-    "demixing_parameter", "find_clusters", "fit_envelope", "local_demixing", "neighbor_counts",
-    "pair_correlation",
+    "Clusters", "PairCorrelation", "average", "decay_length", "demixing_baseline",
+    "demixing_by_type", "demixing_parameter", "find_clusters", "fit_envelope", "local_demixing",
+    "neighbor_counts", "pair_correlation", "random_demixing",
 ]
