@@ -238,5 +238,17 @@ def test_cpu_path_imports_no_gpu_code():
     assert proc.returncode == 0, proc.stderr[-2000:]
 
 
+def test_gpu_benchmark_without_a_gpu_is_one_clear_error():
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_ENABLE_CUDASIM"}
+    proc = subprocess.run([sys.executable, "-m", "vertexmix.cli", "benchmark", "--backend",
+                           "gpu", "--replicas", "4"], capture_output=True, text=True,
+                          timeout=300, env=env)
+    if proc.returncode == 0:
+        pytest.skip("this machine has a CUDA GPU")
+    assert proc.returncode == 2
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("vertexmix: error: --backend gpu"), lines
+
+
 if __name__ == "__main__":
     Path(sys.argv[1]).write_text(json.dumps(simulate()))

@@ -1,4 +1,5 @@
-"""``vertexmix benchmark [--sizes N ...] [--json]``: kernel steps/s versus N on one core."""
+"""``vertexmix benchmark [--sizes N ...] [--backend cpu|gpu] [--replicas B] [--json]``:
+kernel steps/s versus N on one core, or replica-steps/s of a GPU batch of B replicas."""
 
 from __future__ import annotations
 
@@ -11,8 +12,14 @@ def register(sub) -> None:
                        description="Steps per second (one core, CPU time) of the full "
                                    "Brownian step with T1s; Ka = 1, dt = 0.01, T = 0.01.")
     p.add_argument("--sizes", type=argtype(whole_number, "--sizes", lo=3), nargs="+",
-                   default=[400, 1600, 6400],
-                   metavar="N", help="numbers of cells (default 400 1600 6400)")
+                   default=None, metavar="N",
+                   help="numbers of cells (default 400 1600 6400; with --backend gpu 400)")
+    p.add_argument("--backend", choices=("cpu", "gpu"), default="cpu",
+                   help="cpu: one core, CPU time (default); gpu: a batch on the GPU, wall "
+                        "time (needs numba-cuda and a CUDA GPU)")
+    p.add_argument("--replicas", type=argtype(whole_number, "--replicas", lo=1), nargs="+",
+                   default=[64], metavar="B",
+                   help="with --backend gpu: batch sizes (default 64)")
     add_json_flag(p)
     p.set_defaults(func=main)
 
@@ -23,10 +30,13 @@ def main(args) -> int:
     from .. import benchmark
     from ..build import check_cells
 
-    for n in args.sizes:  # every size fits in memory, before the first is measured
+    if args.backend == "gpu":
+        return _gpu(args)
+    sizes = args.sizes or [400, 1600, 6400]
+    for n in sizes:  # every size fits in memory, before the first is measured
         check_cells(n)
     compile_s = benchmark.compile_seconds()
-    rows = [benchmark.measure(n) for n in args.sizes]
+    rows = [benchmark.measure(n) for n in sizes]
     if args.json:
         print(json.dumps({"compile_or_cache_seconds": compile_s, "results": rows,
                           "flat_cost_ratio": benchmark.flat_cost_ratio(rows)}))
@@ -34,4 +44,23 @@ def main(args) -> int:
         print(f"kernel load (compile or cache): {compile_s:.2f} s")
         print(benchmark.markdown(rows))
         print(f"cost per vertex-step, largest / smallest: {benchmark.flat_cost_ratio(rows):.2f}")
+    return 0
+
+
+def _gpu(args) -> int:
+    import json
+
+    from .. import benchmark
+    from ..build import check_cells
+
+    device = benchmark.gpu_device()  # one clear error where there is no GPU
+    sizes = args.sizes or [400]
+    for n in sizes:
+        check_cells(n)
+    rows = [benchmark.measure_gpu(n, b) for n in sizes for b in args.replicas]
+    if args.json:
+        print(json.dumps({"device": device, "results": rows}))
+    else:
+        print(f"device: {device}")
+        print(benchmark.gpu_markdown(rows))
     return 0

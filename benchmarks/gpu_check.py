@@ -1,0 +1,278 @@
+"""The GPU backend on a real GPU: correctness against the CPU engine, then speed.
+
+    pip install --no-deps -e .                  # numba, numba-cuda, numpy, scipy, h5py only
+    python benchmarks/gpu_check.py              # writes $OUT/gpu_check.json (or --out PATH)
+    NUMBA_ENABLE_CUDASIM=1 python benchmarks/gpu_check.py --smoke --out smoke.json
+
+What it does, in order, a few minutes on one H100:
+
+1. Philox4x32-10 on the device against Random123's known answers.
+2. The card's FP64 rate (independent FMA chains) and memory bandwidth (a copy kernel), for
+   the computed bound of docs/gpu.md.
+3. Ensemble agreement at N = 400, Ka = 1, dt = 0.01, T = 0.01, s0 = 3.85 and 3.95: 64
+   replicas on the GPU (one batch) and the same 64 on the CPU cores (same configurations,
+   same initial tissues, other noise streams), each sampled every ``every`` steps; per
+   replica the mean energy per cell and mean shape index over the second half, the T1 rate
+   per cell and unit time over the second half, and D_eff (MSD of cell centres, eq. 7);
+   GPU and CPU ensemble means agree when |z| = |m_gpu - m_cpu| / sqrt(se_gpu^2 + se_cpu^2)
+   < 3.
+4. Replica-steps per second for B = 1, 64, 256, 1024, 4096 at N = 100, 400, 1600
+   (:func:`vertexmix.benchmark.measure_gpu`).
+
+``--smoke`` runs every part at tiny sizes (under the simulator: minutes on a CPU) to check
+the script itself; its numbers mean nothing.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor
+from multiprocessing import get_context
+from pathlib import Path
+
+import numpy as np
+from numba import cuda
+
+FULL = {"cells": 400, "replicas": 64, "steps": 50_000, "every": 500,
+        "sizes": (100, 400, 1600), "batches": (1, 64, 256, 1024, 4096), "relax": 200,
+        "block_seconds": 1.0, "copy_words": 2 ** 27, "fma_loops": 65_536}
+SMOKE = {"cells": 16, "replicas": 3, "steps": 24, "every": 6, "sizes": (16,),
+         "batches": (1, 2), "relax": 2, "block_seconds": 0.0, "copy_words": 2 ** 10,
+         "fma_loops": 4}
+S0 = (3.85, 3.95)
+KAT = ([0] * 6, [0xFFFFFFFF] * 6,
+       [0x243F6A88, 0x85A308D3, 0x13198A2E, 0x03707344, 0xA4093822, 0x299F31D0])
+KAT_ANSWERS = [[0x6627E8D5, 0xE169C58D, 0xBC57AC4C, 0x9B00DBD8],
+               [0x408F276D, 0x41C83B0E, 0xA20BC7C6, 0x6D5451FD],
+               [0xD16CFE09, 0x94FDCCEB, 0x5001E420, 0x24126EA1]]
+ALLOWED = {"numba", "numba_cuda", "numpy", "scipy", "h5py", "vertexmix", "llvmlite", "cuda",
+           "packaging", "yaml", "charset_normalizer"}  # the last ones come with numba-cuda
+
+
+# ---------------------------------------------------------------- the card
+@cuda.jit
+def _fma_chains(out, loops):
+    i = cuda.grid(1)
+    x0 = x1 = x2 = x3 = x4 = x5 = x6 = x7 = 1.0 + 1e-9 * i
+    for _ in range(loops):
+        x0 = cuda.fma(x0, 0.9999999, 1e-7)
+        x1 = cuda.fma(x1, 0.9999999, 1e-7)
+        x2 = cuda.fma(x2, 0.9999999, 1e-7)
+        x3 = cuda.fma(x3, 0.9999999, 1e-7)
+        x4 = cuda.fma(x4, 0.9999999, 1e-7)
+        x5 = cuda.fma(x5, 0.9999999, 1e-7)
+        x6 = cuda.fma(x6, 0.9999999, 1e-7)
+        x7 = cuda.fma(x7, 0.9999999, 1e-7)
+    if i < out.shape[0]:
+        out[i] = x0 + x1 + x2 + x3 + x4 + x5 + x6 + x7
+
+
+@cuda.jit
+def _copy(src, dst):
+    i = cuda.grid(1)
+    if i < src.shape[0]:
+        dst[i] = src[i]
+
+
+def card_rates(p: dict) -> dict:
+    """FP64 FMA rate (flop/s, an FMA counted as 2) and copy bandwidth (bytes/s, read +
+    write) of the current device."""
+    smoke = p["fma_loops"] < 100
+    blocks, threads = (2, 4) if smoke else (132 * 32, 256)
+    out = cuda.device_array(blocks * threads)
+    _fma_chains[blocks, threads](out, 1)
+    cuda.synchronize()
+    t0 = time.perf_counter()
+    _fma_chains[blocks, threads](out, p["fma_loops"])
+    cuda.synchronize()
+    fma_s = time.perf_counter() - t0
+    src = cuda.to_device(np.ones(p["copy_words"]))
+    dst = cuda.device_array_like(src)
+    n_blocks = -(-p["copy_words"] // 256)
+    _copy[n_blocks, 256](src, dst)
+    cuda.synchronize()
+    best = math.inf
+    for _ in range(3):
+        t0 = time.perf_counter()
+        _copy[n_blocks, 256](src, dst)
+        cuda.synchronize()
+        best = min(best, time.perf_counter() - t0)
+    return {"fp64_flop_per_s": 2 * 8 * p["fma_loops"] * blocks * threads / fma_s,
+            "copy_bytes_per_s": 16 * p["copy_words"] / best}
+
+
+# ---------------------------------------------------------------- ensembles
+def _configs(p: dict, s0: float) -> list[dict]:
+    from vertexmix import config as cfgmod
+    from vertexmix.sweep.spec import replica_seed
+
+    return [cfgmod.validate({"tissue": {"cells": p["cells"]},
+                             "model": {"s0": s0, "ka": 1.0},
+                             "dynamics": {"dt": 0.01, "temperature": 0.01},
+                             "run": {"seed": replica_seed(1, k), "steps": p["steps"]}})
+            for k in range(p["replicas"])]
+
+
+def _observe(tissue, model, t1_count: int) -> tuple:
+    from vertexmix.energy import energy
+    from vertexmix.geometry import cell_centroids, shape_indices
+
+    return (energy(tissue, model) / tissue.n_cells, float(shape_indices(tissue).mean()),
+            t1_count, cell_centroids(tissue))
+
+
+def _replica_statistics(samples: list[tuple], p: dict, box) -> dict:
+    """Per-replica observables from the samples (energy, shape, t1, centroids) taken every
+    ``every`` steps from step 0."""
+    from vertexmix.analysis.transport import (
+        fit_diffusion,
+        mean_squared_displacement,
+        transport_coefficients,
+        unwrap,
+    )
+
+    e, q, t1, cen = (list(x) for x in zip(*samples, strict=True))
+    half = len(samples) // 2
+    dt, every, n = 0.01, p["every"], p["cells"]
+    times = np.arange(len(samples)) * every * dt
+    msd = mean_squared_displacement(unwrap(np.stack(cen), box), times)
+    d_s = fit_diffusion(msd.t, msd.msd).d_s
+    return {"energy": float(np.mean(e[half:])), "shape_index": float(np.mean(q[half:])),
+            "t1_rate": (t1[-1] - t1[half]) / (n * (times[-1] - times[half])),
+            "d_eff": transport_coefficients(d_s, 1.0, 0.01)["d_eff"]}
+
+
+def cpu_replica(cfg: dict, p: dict) -> dict:
+    """One replica on the CPU engine, sampled as the GPU batch is."""
+    from vertexmix import config as cfgmod
+    from vertexmix.simulation import Simulation
+
+    tissue, model, integrator, seed = cfgmod.build(cfg)
+    sim = Simulation(tissue, model, integrator, seed=seed)
+    samples = [_observe(sim.tissue, model, 0)]
+    for _ in range(p["steps"] // p["every"]):
+        sim.advance(p["every"])
+        samples.append(_observe(sim.tissue, model, sim.t1_count))
+    return _replica_statistics(samples, p, sim.tissue.box)
+
+
+def gpu_replicas(configs: list[dict], p: dict) -> list[dict]:
+    """The same replicas in one GPU batch."""
+    from vertexmix import config as cfgmod
+    from vertexmix.gpu import Batch, replica_key
+
+    built = [cfgmod.build(c) for c in configs]
+    batch = Batch([b[0] for b in built], [b[1] for b in built], [b[2] for b in built],
+                  [replica_key(b[3]) for b in built])
+    samples = [[_observe(b[0], b[1], 0)] for b in built]
+    for _ in range(p["steps"] // p["every"]):
+        batch.advance(p["every"])
+        t1 = batch.t1_counts
+        for k, b in enumerate(built):
+            samples[k].append(_observe(batch.tissue(k), b[1], int(t1[k])))
+    return [_replica_statistics(s, p, b[0].box) for s, b in zip(samples, built, strict=True)]
+
+
+def compare(gpu: list[dict], cpu: list[dict]) -> dict:
+    out = {}
+    for key in gpu[0]:
+        g = np.array([r[key] for r in gpu])
+        c = np.array([r[key] for r in cpu])
+        se_g, se_c = g.std(ddof=1) / math.sqrt(g.size), c.std(ddof=1) / math.sqrt(c.size)
+        z = (g.mean() - c.mean()) / math.hypot(se_g, se_c) if se_g + se_c > 0 else 0.0
+        out[key] = {"gpu_mean": g.mean(), "gpu_se": se_g, "cpu_mean": c.mean(), "cpu_se": se_c,
+                    "z": z, "agree": bool(abs(z) < 3.0)}
+    return out
+
+
+def agreement(p: dict, workers: int) -> dict:
+    result = {}
+    ctx = get_context("spawn")
+    for s0 in S0:
+        configs = _configs(p, s0)
+        t0 = time.perf_counter()
+        gpu = gpu_replicas(configs, p)
+        t_gpu = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+            cpu = list(pool.map(cpu_replica, configs, [p] * len(configs)))
+        t_cpu = time.perf_counter() - t0
+        result[f"s0={s0}"] = {"observables": compare(gpu, cpu), "gpu_seconds": t_gpu,
+                              "cpu_seconds": t_cpu, "cpu_workers": workers}
+    return result
+
+
+# ---------------------------------------------------------------- speed
+def throughput(p: dict) -> list[dict]:
+    from vertexmix.benchmark import measure_gpu
+
+    rows = []
+    for n in p["sizes"]:
+        for b in p["batches"]:
+            try:
+                rows.append(measure_gpu(n, b, steps=3 if p is SMOKE else None,
+                                        repeats=1 if p is SMOKE else 3, relax=p["relax"],
+                                        block_seconds=p["block_seconds"]))
+            except Exception as exc:  # noqa: BLE001 - one size's failure is recorded
+                rows.append({"n_cells": n, "replicas": b, "error": f"{type(exc).__name__}: "
+                                                                   f"{exc}"})
+            print(json.dumps(rows[-1], default=float), file=sys.stderr, flush=True)
+    return rows
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", help="JSON file to write (default $OUT/gpu_check.json)")
+    ap.add_argument("--smoke", action="store_true", help="tiny sizes, to test the script")
+    ap.add_argument("--skip", nargs="*", default=[], choices=("card", "agreement", "speed"),
+                    help="parts to leave out")
+    args = ap.parse_args(argv)
+    out = Path(args.out) if args.out else Path(os.environ.get("OUT", ".")) / "gpu_check.json"
+    p = SMOKE if args.smoke else FULL
+    import numba
+
+    from vertexmix.benchmark import gpu_device
+    from vertexmix.gpu.rng import philox_on_device
+
+    report: dict = {"device": gpu_device(), "smoke": args.smoke, "parameters": p,
+                    "numba": numba.__version__, "numpy": np.__version__}
+    with_version = sys.modules.get("numba_cuda")
+    report["numba_cuda"] = getattr(with_version, "__version__", None)
+    t_start = time.perf_counter()
+
+    def save() -> None:
+        report["seconds"] = time.perf_counter() - t_start
+        report["third_party_modules"] = sorted(
+            {m.split(".")[0] for m in sys.modules if not m.startswith("_")}
+            - set(sys.stdlib_module_names) - ALLOWED)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(json.dumps(report, indent=1, default=float) + "\n")
+
+    got = philox_on_device(np.array(KAT, dtype=np.uint64)).tolist()
+    report["philox_known_answers"] = got == KAT_ANSWERS
+    if "card" not in args.skip:
+        report["card"] = card_rates(p)
+        save()
+    if "agreement" not in args.skip:
+        workers = 2 if args.smoke else max(1, min(p["replicas"], os.cpu_count() or 1))
+        try:
+            report["agreement"] = agreement(p, workers)
+            report["agreement_ok"] = all(o["agree"] for r in report["agreement"].values()
+                                         for o in r["observables"].values())
+        except Exception as exc:  # noqa: BLE001 - recorded; the speed part still runs
+            report["agreement_error"] = f"{type(exc).__name__}: {exc}"
+        save()
+    if "speed" not in args.skip:
+        report["throughput"] = throughput(p)
+    save()
+    print(f"wrote {out} in {report['seconds']:.0f} s", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
