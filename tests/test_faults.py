@@ -412,3 +412,50 @@ def test_a_full_disk_is_one_line_naming_the_file_and_keeps_the_frames(tmp_path):
         n = len(traj)
         assert n > 10 and np.all(np.diff(traj.steps) == 10)
         traj.tissue(-1).check()
+
+
+def test_a_full_file_system_is_one_line_and_keeps_the_frames(tmp_path, capsys):
+    mnt = tmp_path / "small"
+    mnt.mkdir()
+    if os.geteuid() != 0 or subprocess.run(["mount", "-t", "tmpfs", "-o", "size=1m", "tmpfs",
+                                            str(mnt)], capture_output=True).returncode != 0:
+        pytest.skip("cannot mount a small tmpfs here")
+    try:
+        out = mnt / "r"
+        assert main(["run", "--out", str(out), "--cells", "36", "--steps", "5000",
+                     "--write-every", "10", "--checkpoint-every", "100000", "--dt",
+                     "0.005"]) == 2
+        one_error_line(capsys, "trajectory.h5", "No space left on device")
+        with Trajectory(out / "trajectory.h5") as traj:
+            assert len(traj) > 100 and np.all(np.diff(traj.steps) == 10)
+            traj.tissue(-1).check()
+        assert read_checkpoint(out / "checkpoint.h5")[0].step == 0
+        assert not (out / "summary.json").exists()
+    finally:
+        subprocess.run(["umount", str(mnt)], check=True)
+
+
+# ------------------------------------------------------------------------- one way to fail
+def test_errors_are_one_line_bugs_are_tracebacks(tmp_path, capsys, monkeypatch):
+    import vertexmix.commands.run as run_cmd
+
+    def bug(args):
+        raise ZeroDivisionError("a bug")
+
+    assert main(["run", "--out", str(tmp_path / "r"), "--ka", "-1"]) == 2
+    one_error_line(capsys, "model.ka")
+    assert main(["--debug", "run", "--out", str(tmp_path / "r"), "--ka", "-1"]) == 2
+    err = capsys.readouterr().err
+    assert "Traceback" in err and err.strip().splitlines()[-1].startswith("vertexmix: error:")
+    monkeypatch.setattr(run_cmd, "main", bug)
+    assert main(["run", "--out", str(tmp_path / "r")]) == 3
+    err = capsys.readouterr().err
+    assert "Traceback" in err and "ZeroDivisionError: a bug" in err and "report" in err
+    assert not (tmp_path / "r").exists()
+
+
+def test_an_output_path_that_is_a_file(tmp_path, capsys):
+    (tmp_path / "f").write_text("x")
+    assert main(["run", "--out", str(tmp_path / "f"), "--cells", "16", "--steps", "1"]) == 2
+    one_error_line(capsys, "is not a folder")
+    assert (tmp_path / "f").read_text() == "x"

@@ -67,8 +67,14 @@ class Claim:
 
     def __init__(self, folder: str | os.PathLike, *, create: bool = True) -> None:
         self.folder = Path(folder)
+        if self.folder.exists() and not self.folder.is_dir():
+            raise ClaimError(f"{self.folder}: exists and is not a folder")
         if create:
-            self.folder.mkdir(parents=True, exist_ok=True)
+            try:
+                self.folder.mkdir(parents=True, exist_ok=True)
+            except OSError as exc:
+                raise ClaimError(f"{self.folder}: cannot create the folder: "
+                                 f"{exc.strerror}") from None
         elif not self.folder.is_dir():
             raise ClaimError(f"{self.folder}: no such folder")
         self.path = self.folder / LOCK_NAME
