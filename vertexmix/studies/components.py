@@ -96,7 +96,15 @@ def _plot(ctx: Context, rows) -> None:
                capsize=2)
     b.set_xlabel("shape disparity Delta")
     b.set_ylabel("t_1/2 of DP - dp_random, / tau_s^0", fontsize=8)
-    b.set_yscale("log")
+    b.set_xlim(min(x) - 0.03, max(x) + 0.03)
+    defined = [r for r in rows if np.isfinite(r["t_half_over_tau_s0"])]
+    if len(defined) > 1:
+        b.set_yscale("log")
+    undefined = [f"Delta = {r['delta']:g}: {r['t_half_undefined']}" for r in rows
+                 if not np.isfinite(r["t_half_over_tau_s0"])]
+    if undefined:
+        b.text(0.02, 0.98, "undefined:\n" + "\n".join(undefined), transform=b.transAxes,
+               va="top", fontsize=6, color="0.3")
     p = ctx.params
     fig.suptitle(f"components: s_av = {p['s_av']}, N = {p['n_cells']}, {p['replicas']} "
                  f"run(s) per Delta, t = {p['time_tau'] / TAU_S0:g} tau_s^0", fontsize=9)
