@@ -459,3 +459,29 @@ def test_an_output_path_that_is_a_file(tmp_path, capsys):
     assert main(["run", "--out", str(tmp_path / "f"), "--cells", "16", "--steps", "1"]) == 2
     one_error_line(capsys, "is not a folder")
     assert (tmp_path / "f").read_text() == "x"
+
+
+def test_extending_a_run_keeps_its_frames_equally_spaced(tmp_path, capsys):
+    out = tmp_path / "r"
+    args = SMALL[:2] + SMALL[4:]  # SMALL without --steps
+    assert main(["run", "--out", str(out), "--steps", "650"] + args) == 0
+    with Trajectory(out / "trajectory.h5") as t:
+        assert list(t.steps)[-2:] == [600, 650]  # the final frame, off the period
+    before = snapshot(out)
+    assert main(["run", "--out", str(out), "--resume"]) == 0  # finished: nothing to do
+    assert snapshot(out) == before
+    assert main(["run", "--out", str(out), "--resume", "--steps", "800"]) == 0
+    assert main(["run", "--out", str(tmp_path / "w"), "--steps", "800"] + args) == 0
+    assert_same_frames(tmp_path / "w" / "trajectory.h5", out / "trajectory.h5")
+
+
+def test_frames_lost_before_the_checkpoint_start_the_run_again(tmp_path, whole, monkeypatch):
+    out = tmp_path / "r"
+    crashed_run(out, 750, monkeypatch)
+    with h5py.File(out / "trajectory.h5", "a") as f:  # as after a crash of the machine
+        for ds in f["frames"].values():
+            ds.resize(3, axis=0)
+    notes = []
+    run_folder(None, out, resume=True, note=notes.append)
+    assert "not 7" in notes[0] and "step 0" in notes[0]
+    assert_same_frames(whole / "trajectory.h5", out / "trajectory.h5")

@@ -247,25 +247,27 @@ def _kept(steps: np.ndarray, step: int, period: int) -> int:
     return int(np.searchsorted(steps, step, side="right" if keep_at else "left"))
 
 
-def truncate_trajectory(path, step: int, frame_period: int, series_period: int = 0) -> None:
+def truncate_trajectory(path, step: int, frame_period: int, series_period: int = 0) -> int:
     """Cut a trajectory back to what a run at ``step`` (its checkpoint) had written, so that
     continuing from there writes the same frames as an uninterrupted run: the frames before
     ``step``, and the one at ``step`` when ``step`` is a positive multiple of
     ``frame_period`` (a final frame off the period, or the frame of step 0, is written again
-    by the resumed run). Series samples likewise with ``series_period``."""
+    by the resumed run). Series samples likewise with ``series_period``. Returns the number
+    of frames kept."""
     with _open(path, "r+") as f:
         _check_schema(f, path, SCHEMA)
         _check_frames(f, path)
         g = f["frames"]
         n = min(ds.shape[0] for ds in g.values())
-        keep = _kept(g["step"][:n], step, frame_period)
+        frames = _kept(g["step"][:n], step, frame_period)
         for ds in g.values():
-            ds.resize(keep, axis=0)
+            ds.resize(frames, axis=0)
         for grp in f.get("series", {}).values():
             m = min(grp["step"].shape[0], grp["value"].shape[0])
             keep = _kept(grp["step"][:m], step, series_period)
             grp["step"].resize(keep, axis=0)
             grp["value"].resize(keep, axis=0)
+    return frames
 
 
 def _check_frames(f: h5py.File, path) -> None:

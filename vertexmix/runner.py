@@ -136,14 +136,19 @@ def _restore(out: Path, steps: int | None, note):
                               "lost; start the run again with --overwrite")
     if total == sim.step and (out / SUMMARY).exists():
         return sim, cfg, None
+    every = cfg["run"]["write_every"]
     try:
-        truncate_trajectory(traj, sim.step, cfg["run"]["write_every"],
-                            cfg["run"]["analyze_every"])
+        kept = truncate_trajectory(traj, sim.step, every, cfg["run"]["analyze_every"])
     except TrajectoryError as exc:
         if "cannot be read as HDF5" not in str(exc):
             raise
         note(f"{traj} is unreadable (killed while writing it?); the run starts again from "
              "step 0, which gives the same frames")
+        return None
+    expected = -(-sim.step // every) + (sim.step > 0 and sim.step % every == 0)
+    if kept != expected:  # frames lost (a crash of the machine, not of the process)
+        note(f"{traj} has {kept} frames up to its checkpoint at step {sim.step}, not "
+             f"{expected}; the run starts again from step 0, which gives the same frames")
         return None
     return sim, cfg, TrajectoryWriter(traj, cfg["run"]["write_every"], sim, mode="a")
 
