@@ -43,7 +43,7 @@ def _tissues():
     return [vm.assign_types(vm.random_tissue(N_CELLS, seed=s), "random", seed=s) for s in (3, 4)]
 
 
-def _cpu_and_gpu(tissues, model, integrator, steps, threads=8):
+def _cpu_and_gpu(tissues, model, integrator, steps, threads=8, watch=None):
     """Both engines from the same states with the same normal variates."""
     from vertexmix.gpu import Batch
     from vertexmix.simulation import Simulation
@@ -65,6 +65,8 @@ def _cpu_and_gpu(tissues, model, integrator, steps, threads=8):
                                         and np.array_equal(g.vertex_cells,
                                                            sim.tissue.vertex_cells)),
                   "t1_cpu": sim.t1_count, "t1_gpu": int(batch.t1_counts[k])}
+        if watch is not None:
+            out[k]["watched_sides"] = int(g.cell_nverts[watch])
     return out
 
 
@@ -76,6 +78,7 @@ def simulate() -> dict:
     from vertexmix.gpu import Batch
     from vertexmix.gpu.rng import philox_on_device
     from vertexmix.simulation import Simulation
+    from vertexmix.topology import t1_at_edge
 
     res: dict = {"numba": numba.__version__}
     model = vm.VertexModel.bidisperse(3.85, 0.4, ka=1.0, gamma=0.1)
@@ -87,6 +90,18 @@ def simulate() -> dict:
     _shorten(t0, 0, 2, 0.3 * L_C)
     _shorten(t1, 5, 1, 0.3 * L_C)
     res["t1"] = _cpu_and_gpu([t0, t1], model, vm.Brownian(dt=0.01, l_c=L_C), 3, threads=5)
+    # a short edge of a triangle: no T1 (the triangle rule; without it the undo of the
+    # two-sided cell's zero area would reject it too)
+    t0, t1 = _tissues()
+    tri = int(np.flatnonzero(t0.cell_nverts == 5)[0])
+    while t0.cell_nverts[tri] > 3:
+        assert t1_at_edge(t0, tri, 0, L_C)
+    _shorten(t0, tri, 1, 0.3 * L_C)
+    res["triangle"] = _cpu_and_gpu([t0, t1], model, vm.Brownian(dt=0.01, l_c=L_C), 2,
+                                   watch=tri)
+    # many T1s (l_c = 0.15, T = 0.05): 20 steps, every rule on the way
+    res["many_t1"] = _cpu_and_gpu(_tissues(), model,
+                                  vm.Brownian(dt=0.01, temperature=0.05, l_c=0.15), 20)
     # 3. Philox: a replica's run does not depend on B, its slot, the block size or launches
     tissues = _tissues()
     integ = vm.Brownian(dt=0.01, l_c=L_C)
@@ -195,6 +210,19 @@ def test_crafted_short_edges_give_the_cpus_t1s(sim):
         assert r["t1_cpu"] > 0, r
         assert r["t1_gpu"] == r["t1_cpu"], (k, r)
         assert r["same_topology"], (k, r)
+        assert r["dpos"] < 1e-12, (k, r)
+
+
+def test_no_t1_on_a_triangle(sim):
+    r = sim["triangle"]["0"]
+    assert r["watched_sides"] == 3
+    assert r["same_topology"] and r["t1_gpu"] == r["t1_cpu"] and r["dpos"] < 1e-12, r
+
+
+def test_many_t1s_match_cpu(sim):
+    for k, r in sim["many_t1"].items():
+        assert r["t1_cpu"] >= 10, r
+        assert r["same_topology"] and r["t1_gpu"] == r["t1_cpu"], (k, r)
         assert r["dpos"] < 1e-12, (k, r)
 
 
