@@ -485,3 +485,55 @@ def test_frames_lost_before_the_checkpoint_start_the_run_again(tmp_path, whole, 
     run_folder(None, out, resume=True, note=notes.append)
     assert "not 7" in notes[0] and "step 0" in notes[0]
     assert_same_frames(whole / "trajectory.h5", out / "trajectory.h5")
+
+
+def test_fuzzed_flags_and_sweep_files_fail_only_with_named_errors():
+    """Any text for any flag of `run`, and any table in a sweep file, either validates or
+    raises a ConfigError that names the field: never another exception."""
+    hypothesis = pytest.importorskip("hypothesis")
+    st = hypothesis.strategies
+    from vertexmix import sweep
+    from vertexmix.cli import build_parser
+    from vertexmix.commands.common import FLAGS, config_from_args
+
+    flags = [(flag, f"{section}.{key}") for section, items in FLAGS.items()
+             for flag, key, _ in items]
+    text = st.one_of(st.text(max_size=12), st.sampled_from(
+        ["inf", "-inf", "nan", "1e400", "1e30", "-0", "0x10", "1_000", " 7 ", "2.5", "1e3"]))
+
+    @hypothesis.given(st.sampled_from(flags), text)
+    @hypothesis.settings(max_examples=150, deadline=None)
+    def flag_value(flag_key, value):
+        flag, key = flag_key
+        try:
+            args = build_parser().parse_args(["run", "--out", "x", f"{flag}={value}"])
+        except SystemExit:
+            return  # argparse's own one-line usage error
+        try:
+            config_from_args(args)
+        except ConfigError as exc:
+            assert key in str(exc) and "\n" not in str(exc)
+
+    scalars = st.one_of(st.none(), st.booleans(), st.integers(-10**30, 10**30),
+                        st.floats(allow_nan=True), st.text(max_size=5), st.datetimes())
+    values = st.recursive(scalars, lambda v: st.one_of(st.lists(v, max_size=3),
+                                                        st.dictionaries(st.text(max_size=12),
+                                                                        v, max_size=3)),
+                          max_leaves=8)
+    keys = st.sampled_from(["model.delta", "model.ka", "run.steps", "tissue.cells", "x.y",
+                            "run.seed", "replicas", "seed", "analyses", "tissue"])
+    tables = st.dictionaries(st.sampled_from(["base", "grid", "points", "sweep", "other"]),
+                             st.one_of(values, st.dictionaries(keys, values, max_size=3),
+                                       st.lists(st.dictionaries(keys, values, max_size=2),
+                                                max_size=2)), max_size=4)
+
+    @hypothesis.given(tables)
+    @hypothesis.settings(max_examples=150, deadline=None)
+    def sweep_table(raw):
+        try:
+            sweep.parse(raw, where="f.toml: ")
+        except ConfigError as exc:
+            assert str(exc).startswith("f.toml: ") and "\n" not in str(exc)
+
+    flag_value()
+    sweep_table()

@@ -142,13 +142,13 @@ def _check_distinct(sweep: Sweep, n_grid: int, where: str) -> None:
     seen_ids: dict[str, int] = {}
     seen_cfgs: dict[str, int] = {}
     for i, point in enumerate(sweep.points):
-        rid = run_id(point, 0)
         cfg = copy.deepcopy(sweep.base)
         for key, value in point.items():
             section, name = key.split(".")
             cfg.setdefault(section, {})[name] = value
         text = json.dumps(cfgmod.validate(cfg, where=f"{where}{_describe(i, n_grid)}: "),
                           sort_keys=True)
+        rid = run_id(point, 0)
         for table, key in ((seen_ids, rid), (seen_cfgs, text)):
             if key in table:
                 raise ConfigError(f"{where}{_describe(i, n_grid)} {point} repeats "
