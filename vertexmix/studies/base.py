@@ -312,14 +312,10 @@ class SweepData:
                          for r, s in zip(runs, summaries, strict=True)], dtype=float)
 
     def mean_sem(self, point: dict, key: str) -> tuple[float, float, int]:
-        """Mean, standard error over runs and count of the finite values; for a single run
-        its own standard error where the analysis gives one (``{key}_sem``: block averages
-        of the plateau), else NaN."""
-        m, se, n = mean_sem(self.values(point, key))
-        if n == 1 and not np.isfinite(se):
-            own = self.values(point, f"{key}_sem")
-            se = float(own[np.isfinite(own)][0]) if np.isfinite(own).any() else se
-        return m, se, n
+        """Mean, standard error over runs and count of the finite values. A single run has
+        no error (NaN): the block error of its plateau leaves out how much the plateau
+        depends on the initial tiling and types, which dominates at small N."""
+        return mean_sem(self.values(point, key))
 
     def plateau(self, point: dict, series: str, column: int,
                 fraction: float = 0.25) -> tuple[float, float, int]:
