@@ -6,7 +6,7 @@ import pytest
 from vertexmix.analysis import mixing
 from vertexmix.errors import ConfigError
 from vertexmix.experiment import plots
-from vertexmix.experiment.classify import classify_types
+from vertexmix.experiment.classify import UnimodalWarning, classify_types
 from vertexmix.experiment.neighbors import voronoi_neighbors
 from vertexmix.experiment.observables import frame_observables, pair_correlations
 from vertexmix.experiment.synthetic import render_points
@@ -78,8 +78,10 @@ def test_classification_auto_user_and_confidence():
     assert cl.method == "user" and cl.types.sum() == np.sum(v > 10.0)
     inv = classify_types(v, bright_type=0)
     assert np.array_equal(inv.types, 1 - classify_types(v).types)
-    one = classify_types(rng.lognormal(0, 0.2, 500))  # unimodal: a split of low confidence
+    with pytest.warns(UnimodalWarning, match=r"500 nuclei look like one population.*D = "):
+        one = classify_types(rng.lognormal(0, 0.2, 500))  # unimodal: a split of low confidence
     assert one.separation < cl.separation and one.confidence < 0.95
+    assert not one.bimodal and cl.bimodal and cl.delta_bic > 10
     with pytest.raises(ConfigError, match="all type-channel intensities are equal"):
         classify_types(np.ones(10))
 

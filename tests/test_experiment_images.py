@@ -11,8 +11,9 @@ from vertexmix.build import assign_types, random_tissue
 from vertexmix.cli import main
 from vertexmix.errors import ConfigError
 from vertexmix.experiment.classify import classify_types
-from vertexmix.experiment.nuclei import TiffStack, image_window, segment_nuclei
+from vertexmix.experiment.nuclei import segment_nuclei
 from vertexmix.experiment.observables import frame_observables
+from vertexmix.experiment.stack import TiffStack, image_window
 from vertexmix.experiment.synthetic import render_tissue, write_stack
 
 N = 400
@@ -46,7 +47,7 @@ def test_types_right(scene):
     ok = d < 2.0
     right = cl.types[j[ok]] == frame.types[:N][ok]
     assert right.sum() >= 0.97 * N
-    assert cl.confidence > 0.95 and cl.separation > 2.0
+    assert cl.confidence > 0.95 and cl.bimodal
 
 
 def test_dp_from_images_matches_true_centres(scene):

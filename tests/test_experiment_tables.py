@@ -52,7 +52,8 @@ def test_non_numeric_coordinate_names_line_and_column(tmp_path):
 
 
 @pytest.mark.parametrize("text, pattern", [
-    ("frame,x,y,type\n0,1,2,2\n", r"line 2, column 'type': type must be 0 or 1"),
+    ("frame,x,y,type\n0,1,2,2\n", r"column 'type': one type label only \('2'\)"),
+    ("frame,x,y,type\n0,1,2,0\n0,3,4,1\n0,5,6,2\n", r"3 different type labels"),
     ("frame,x,y,type\n0.5,1,2,1\n", r"line 2, column 'frame'.*not a whole number"),
     ("frame,x,y,type\n-1,1,2,1\n", r"frame must be >= 0"),
     ("frame,x,y,type\n0,1\n", r"line 2: 2 fields, expected 4"),

@@ -14,11 +14,32 @@ is: ``probability`` is each nucleus's posterior probability of being type 1,
 ``confidence`` the mean posterior probability of the type it was given (1 = every nucleus
 unambiguous, 0.5 = coin toss), ``ambiguous`` the number of nuclei whose posterior of their
 type is below 0.9, and ``separation`` Ashman's ``D = sqrt(2) |mu_1 - mu_0| / sqrt(s_0^2 +
-s_1^2)`` of the log intensities (``D > 2``: clean separation).
+s_1^2)`` of the log intensities.
+
+**Two types or one?** An automatic threshold splits any sample, also a field holding one
+cell type (it then becomes a roughly 50:50 "mixture"). The split is called *bimodal* only
+when all three hold (:data:`RULE`):
+
+* ``separation D >= 3``;
+* ``delta_bic >= 10``: the two-Gaussian fit beats one Gaussian by at least 10 in the
+  Bayesian information criterion, ``BIC = -2 ln L + k ln n`` (``k = 2`` and ``5``
+  parameters), i.e. strong evidence for two components;
+* ``min_weight >= 0.05``: the smaller component holds at least 5 % of the nuclei.
+
+Calibration (200 seeded samples each, log intensities): unimodal samples (normal, gamma,
+Student-t with 3 degrees of freedom, shifted exponential, n = 20 to 3000) pass it in at
+most 6 % of the cases (1 % or less for n >= 50; flat, uniform distributions up to 22 % at
+n = 200); two log-normal components ``5 sd`` apart pass in >= 90 % of the samples for
+n >= 50, ``4 sd`` apart in 100 % for n >= 200. The former rule ``D > 2`` is passed by
+60 % of normal samples of 50 nuclei. A one-type synthetic field (400 nuclei) gives
+``D = 0.2 to 2.0`` and ``delta_bic < -10``: not bimodal. :func:`classify_types` warns
+(:class:`UnimodalWarning`, with the three numbers) whenever the rule fails with an
+automatic threshold; a user threshold is taken as given.
 """
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -26,6 +47,12 @@ import numpy as np
 from ..errors import ConfigError
 
 METHODS = ("otsu", "gmm")
+RULE = {"separation": 3.0, "delta_bic": 10.0, "min_weight": 0.05}
+"""Minimum separation ``D``, BIC advantage and smaller weight of a bimodal split."""
+
+
+class UnimodalWarning(UserWarning):
+    """The type-channel intensities of a frame do not look like two populations."""
 
 
 @dataclass
@@ -41,13 +68,32 @@ class Classification:
     probability: np.ndarray
     fractions: tuple[float, float]
     """number fractions of types 0 and 1"""
+    delta_bic: float = float("nan")
+    """BIC of one Gaussian minus BIC of two (positive: two components fit better)"""
+    min_weight: float = float("nan")
+    """weight of the smaller of the two fitted components"""
+
+    @property
+    def bimodal(self) -> bool:
+        """Whether the split passes the separation rule :data:`RULE`."""
+        return bool(self.separation >= RULE["separation"]
+                    and self.delta_bic >= RULE["delta_bic"]
+                    and self.min_weight >= RULE["min_weight"])
+
+    def doubt(self) -> str:
+        """The numbers behind the rule, for a warning."""
+        return (f"separation D = {self.separation:.2f} (rule >= {RULE['separation']:g}), "
+                f"BIC advantage of two components {self.delta_bic:.1f} (rule >= "
+                f"{RULE['delta_bic']:g}), smaller component {self.min_weight:.1%} (rule >= "
+                f"{RULE['min_weight']:.0%})")
 
     def to_dict(self) -> dict:
         """JSON-ready summary (no per-nucleus arrays)."""
         return {"method": self.method, "threshold": self.threshold,
                 "confidence": self.confidence, "separation": self.separation,
-                "ambiguous": self.ambiguous, "n": int(self.types.size),
-                "fractions": list(self.fractions)}
+                "delta_bic": self.delta_bic, "min_weight": self.min_weight,
+                "bimodal": self.bimodal, "ambiguous": self.ambiguous,
+                "n": int(self.types.size), "fractions": list(self.fractions)}
 
 
 def _otsu(v: np.ndarray) -> float:
@@ -88,6 +134,17 @@ def _posterior_high(v, w, mu, sd) -> np.ndarray:
     logp -= logp.max(axis=1, keepdims=True)
     p = np.exp(logp)
     return p[:, 1] / p.sum(axis=1)
+
+
+def _delta_bic(v, w, mu, sd) -> float:
+    """BIC(one Gaussian) - BIC(two-Gaussian mixture ``w, mu, sd``) of the sample ``v``."""
+    n = v.size
+    s1 = max(float(v.std()), 1e-300)
+    ll1 = float(np.sum(-0.5 * ((v - v.mean()) / s1) ** 2 - np.log(s1)))
+    logp = -0.5 * ((v[:, None] - mu) / sd) ** 2 - np.log(sd) + np.log(np.maximum(w, 1e-300))
+    top = logp.max(axis=1)
+    ll2 = float(np.sum(top + np.log(np.exp(logp - top[:, None]).sum(axis=1))))
+    return (-2.0 * ll1 + 2 * np.log(n)) - (-2.0 * ll2 + 5 * np.log(n))
 
 
 def _equal_density(w, mu, sd) -> float:
@@ -139,7 +196,14 @@ def classify_types(intensity: np.ndarray, *, threshold: float | None = None,
     p_type1 = p_high if bright_type == 1 else 1.0 - p_high
     sep = float(np.sqrt(2.0) * abs(mu[1] - mu[0]) / np.sqrt(sd[0] ** 2 + sd[1] ** 2))
     x1 = float(np.mean(types == 1))
-    return Classification(types=types, threshold=float(np.exp(t_log)), method=used,
-                          confidence=float(p_assigned.mean()), separation=sep,
-                          ambiguous=int(np.sum(p_assigned < 0.9)), probability=p_type1,
-                          fractions=(1.0 - x1, x1))
+    cl = Classification(types=types, threshold=float(np.exp(t_log)), method=used,
+                        confidence=float(p_assigned.mean()), separation=sep,
+                        ambiguous=int(np.sum(p_assigned < 0.9)), probability=p_type1,
+                        fractions=(1.0 - x1, x1), delta_bic=float(_delta_bic(lv, w, mu, sd)),
+                        min_weight=float(w.min()))
+    if used != "user" and not cl.bimodal:
+        warnings.warn(f"{source}: the type-channel intensities of {v.size} nuclei look like "
+                      f"one population, not two: {cl.doubt()}; the split into "
+                      f"{1 - x1:.0%} / {x1:.0%} is not trustworthy (a one-type field? give a "
+                      "threshold calibrated on a control)", UnimodalWarning, stacklevel=2)
+    return cl

@@ -1,9 +1,9 @@
-"""Nuclei from two-channel fluorescence images: reading TIFF stacks and segmentation.
+"""Nuclei from two-channel fluorescence images: segmentation and per-nucleus measurements.
 
 A stack holds frames (time points) of two channels: a nuclear stain (Hoechst, DAPI) and a
-type channel (a cell-tracker dye that fills the cells of one type). :class:`TiffStack`
-reads one frame at a time (tifffile, no whole-stack load); :func:`segment_nuclei` finds
-the nuclei of one frame with scikit-image:
+type channel (a cell-tracker dye that fills the cells of one type); :class:`.stack.TiffStack`
+reads it one frame at a time. :func:`segment_nuclei` finds the nuclei of one frame with
+scikit-image:
 
 1. smoothing with a Gaussian of ``sigma`` px;
 2. flat-fielding: the dark level (0.5th percentile) is subtracted and the image divided by
@@ -22,7 +22,13 @@ at integers), the area (px^2) and the mean type-channel intensity inside the nuc
 minus the camera offset (by default the nuclear channel's dark level, the same camera;
 floored at 5 % of the median) and divided by the same illumination estimate
 (``intensity``), and without that correction (``intensity_raw``). ``diameter`` is
-estimated from the median area of the thresholded objects when not given.
+estimated from the median area of the thresholded objects when not given. With ``ring =
+R`` px the type channel is measured instead in a ring around each nucleus: the pixels
+within ``R`` px of it that belong to no nucleus and are nearer to it than to any other
+(``skimage.segmentation.expand_labels``), since cytoplasmic dyes sit outside the nucleus;
+a nucleus without ring pixels (enclosed by others) keeps its inside mean.
+:func:`measure_nuclei` makes the same measurements from a given label image (cellpose,
+StarDist, CellProfiler; :mod:`.labels`).
 """
 
 from __future__ import annotations
@@ -31,15 +37,12 @@ import sys
 import time
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 from scipy import ndimage as ndi
 
 from ..errors import ConfigError
-
-FRAME_AXES = "TZQI"
-"""tifffile axis codes read as the frame (time) axis when no ``axes`` are given."""
+from .stack import TiffStack, image_window
 
 
 @dataclass
@@ -77,120 +80,6 @@ class Nuclei:
         return image_window(self.shape)
 
 
-def image_window(shape: Sequence[int]) -> tuple[float, float, float, float]:
-    """Field of view ``(xmin, ymin, xmax, ymax)`` of an image of ``shape = (rows, cols)``,
-    in px, with pixel centres at integer coordinates."""
-    return (-0.5, -0.5, float(shape[1]) - 0.5, float(shape[0]) - 0.5)
-
-
-class TiffStack:
-    """A multi-frame, multi-channel TIFF read lazily, one frame at a time.
-
-    ``axes`` (e.g. ``"TCYX"``, ``"CYX"``, ``"TYXC"``) overrides the axes tifffile reports;
-    otherwise ``T``/``Z``/``Q``/``I`` is the frame axis and ``C`` or ``S`` the channel axis.
-    An unnamed 3D stack (``QYX``) is read as channels when it has at most 4 planes, as
-    frames otherwise; an unnamed 4D stack as ``TCYX``. Use as a context manager.
-    """
-
-    def __init__(self, path: str | Path, *, nuclear_channel: int = 0,
-                 type_channel: int | None = 1, axes: str | None = None) -> None:
-        import tifffile
-
-        self.path = Path(path)
-        try:
-            self._tif = tifffile.TiffFile(self.path)
-        except FileNotFoundError:
-            raise ConfigError(f"{self.path}: no such image file") from None
-        except Exception as exc:  # tifffile raises several types for non-TIFF input
-            raise ConfigError(f"{self.path}: not a readable TIFF file ({exc})") from None
-        series = self._tif.series[0]
-        shape = tuple(int(s) for s in series.shape)
-        ax = (axes or series.axes).upper()
-        if len(ax) != len(shape):
-            self.close()
-            raise ConfigError(f"{self.path}: axes {ax!r} do not match the image shape {shape}")
-        if axes is None:
-            ax = _guess_axes(ax, shape)
-        self.axes, self._shape = ax, shape
-        if "Y" not in ax or "X" not in ax:
-            self.close()
-            raise ConfigError(f"{self.path}: no Y and X axes in {ax!r}")
-        t_ax = [i for i, a in enumerate(ax) if a in FRAME_AXES]
-        c_ax = [i for i, a in enumerate(ax) if a in "CS"]
-        if len(t_ax) > 1 or len(c_ax) > 1 or len(ax) - len(t_ax) - len(c_ax) != 2:
-            self.close()
-            raise ConfigError(f"{self.path}: cannot read axes {ax!r} (shape {shape}) as frames "
-                              "x channels x Y x X; give axes explicitly (e.g. 'TCYX')")
-        self._t = t_ax[0] if t_ax else None
-        self._c = c_ax[0] if c_ax else None
-        self.n_frames = shape[self._t] if self._t is not None else 1
-        self.n_channels = shape[self._c] if self._c is not None else 1
-        self.shape = (shape[ax.index("Y")], shape[ax.index("X")])
-        for name, ch in (("nuclear channel", nuclear_channel), ("type channel", type_channel)):
-            if ch is not None and not 0 <= ch < self.n_channels:
-                self.close()
-                need = "two channels are needed" if name == "type channel" else "bad channel"
-                raise ConfigError(
-                    f"{self.path}: {name} {ch} does not exist: the image has "
-                    f"{self.n_channels} channel(s) (axes {ax}, shape {shape}); {need}")
-        self.nuclear_channel, self.type_channel = nuclear_channel, type_channel
-        self._series = series
-        # leading axes stored as separate pages (everything before Y, X and in-page samples)
-        self._page_axes = [i for i in range(len(ax)) if i < min(ax.index("Y"), ax.index("X"))]
-
-    def __enter__(self) -> TiffStack:
-        return self
-
-    def __exit__(self, *exc) -> None:
-        self.close()
-
-    def close(self) -> None:
-        self._tif.close()
-
-    def __len__(self) -> int:
-        return self.n_frames
-
-    def _plane(self, t: int, c: int) -> np.ndarray:
-        idx = [0] * len(self._shape)
-        if self._t is not None:
-            idx[self._t] = t
-        if self._c is not None:
-            idx[self._c] = c
-        page_shape = [self._shape[i] for i in self._page_axes]
-        key = int(np.ravel_multi_index([idx[i] for i in self._page_axes], page_shape)) \
-            if page_shape else 0
-        data = self._series.asarray(key=key) if page_shape else self._series.asarray()
-        rest = [i for i in range(len(self._shape)) if i not in self._page_axes]
-        sel = tuple(idx[i] if self.axes[i] not in "YX" else slice(None) for i in rest)
-        plane = np.asarray(data)[sel]
-        if [self.axes[i] for i in rest if self.axes[i] in "YX"] == ["X", "Y"]:
-            plane = plane.T
-        return plane
-
-    def frame(self, t: int) -> tuple[np.ndarray, np.ndarray | None]:
-        """Frame ``t`` as ``(nuclear, type_channel)`` 2D arrays (``type_channel`` is None
-        when the stack was opened with ``type_channel=None``)."""
-        if not 0 <= t < self.n_frames:
-            raise ConfigError(f"{self.path}: frame {t} out of range (0..{self.n_frames - 1})")
-        nuc = self._plane(t, self.nuclear_channel)
-        typ = None if self.type_channel is None else self._plane(t, self.type_channel)
-        return nuc, typ
-
-    def __iter__(self) -> Iterator[tuple[np.ndarray, np.ndarray | None]]:
-        for t in range(self.n_frames):
-            yield self.frame(t)
-
-
-def _guess_axes(ax: str, shape: tuple[int, ...]) -> str:
-    if ax.endswith("YXS") or "C" in ax or "T" in ax:
-        return ax
-    if ax == "QYX" or ax == "IYX":
-        return "CYX" if shape[0] <= 4 else "TYX"
-    if len(ax) == 4 and ax.endswith("YX"):
-        return "TCYX"
-    return ax
-
-
 class Progress:
     """A one-line progress indicator on stderr: frames done, total and seconds elapsed."""
 
@@ -226,7 +115,7 @@ def segment_nuclei(nuclear: np.ndarray, type_channel: np.ndarray | None = None, 
                    diameter: float | None = None, sigma: float = 1.0,
                    min_area: float | None = None, max_area: float | None = None,
                    threshold: float | None = None, min_snr: float = 10.0,
-                   type_dark: float | None = None,
+                   type_dark: float | None = None, ring: float = 0.0,
                    keep_labels: bool = False, source: str = "image") -> Nuclei:
     """Find the nuclei of one frame (see the module docstring for the steps).
 
@@ -235,7 +124,8 @@ def segment_nuclei(nuclear: np.ndarray, type_channel: np.ndarray | None = None, 
     the area of a disc of that diameter); ``threshold``: a fixed threshold of the
     flat-fielded image (1 = local mean) instead of Otsu's; ``min_snr``: a nucleus's peak
     must exceed the background median by this many background noise SDs; ``type_dark``:
-    the camera offset of the type channel (default: the nuclear channel's dark level).
+    the camera offset of the type channel (default: the nuclear channel's dark level);
+    ``ring``: measure the type channel in a ring of that many px around each nucleus.
     ``source`` names the input in error messages. Raises :class:`ConfigError` when no
     nuclei are found.
     """
@@ -249,17 +139,7 @@ def segment_nuclei(nuclear: np.ndarray, type_channel: np.ndarray | None = None, 
     if type_channel is not None and np.shape(type_channel) != nuc.shape:
         raise ConfigError(f"{source}: type channel shape {np.shape(type_channel)} differs "
                           f"from the nuclear channel's {nuc.shape}")
-    sm = ndi.gaussian_filter(nuc.astype(np.float32), sigma) if sigma > 0 else \
-        nuc.astype(np.float32)
-    dark = float(np.percentile(sm[::4, ::4], 0.5))
-    sm -= dark
-    spread = float(sm.max())
-    if not np.isfinite(spread) or spread <= 0:
-        raise ConfigError(f"{source}: no nuclei found (the nuclear channel is blank)")
-    width = 2.0 * (diameter if diameter else max(nuc.shape) / 40.0)
-    illum = _illumination(sm, width)
-    floor = 0.2 * float(np.median(illum)) + 1e-6 * spread
-    illum = np.maximum(illum, floor)
+    sm, dark, illum = _flatfield(nuc, sigma, diameter, source)
     flat = sm / illum
     if threshold is None:
         try:
@@ -307,40 +187,137 @@ def segment_nuclei(nuclear: np.ndarray, type_channel: np.ndarray | None = None, 
     lut = np.zeros(area.shape[0], dtype=np.int32)
     lut[keep] = np.arange(1, int(keep.sum()) + 1)
     labels = lut[labels]
-    n = int(keep.sum())
+    return _measure(labels, int(keep.sum()), flat, illum, dark, type_channel, type_dark,
+                    ring, float(diameter), keep_labels)
+
+
+def _flatfield(nuc: np.ndarray, sigma: float, diameter: float | None, source: str):
+    """Smoothed, dark-subtracted nuclear channel, its dark level and illumination estimate."""
+    sm = ndi.gaussian_filter(nuc.astype(np.float32), sigma) if sigma > 0 else \
+        nuc.astype(np.float32)
+    dark = float(np.percentile(sm[::4, ::4], 0.5))
+    sm -= dark
+    spread = float(sm.max())
+    if not np.isfinite(spread) or spread <= 0:
+        raise ConfigError(f"{source}: no nuclei found (the nuclear channel is blank)")
+    width = 2.0 * (diameter if diameter else max(nuc.shape) / 40.0)
+    illum = _illumination(sm, width)
+    floor = 0.2 * float(np.median(illum)) + 1e-6 * spread
+    return sm, dark, np.maximum(illum, floor)
+
+
+def _means(lab: np.ndarray, n: int, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Per-label pixel counts and means of ``values`` (labels 1..n; NaN where empty)."""
+    flat_lab = lab.ravel()
+    count = np.bincount(flat_lab, minlength=n + 1)[1:].astype(np.float64)
+    total = np.bincount(flat_lab, weights=values.ravel(), minlength=n + 1)[1:]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return count, total / count
+
+
+def _measure(labels: np.ndarray, n: int, flat: np.ndarray, illum: np.ndarray, dark: float,
+             type_channel: np.ndarray | None, type_dark: float | None, ring: float,
+             diameter: float, keep_labels: bool) -> Nuclei:
+    """Centroids, areas and type-channel intensities of the nuclei ``1..n`` of ``labels``."""
     flat_lab = labels.ravel()
     area = np.bincount(flat_lab, minlength=n + 1)[1:].astype(np.float64)
     rows, cols = np.indices(labels.shape, dtype=np.float32)
     wgt = np.clip(flat, 0.0, None).ravel()
     wsum = np.bincount(flat_lab, weights=wgt, minlength=n + 1)[1:]
+    ok = wsum > 0  # else (a label on a dark nuclear channel) the plain centroid
+    wgt = np.where(ok[np.maximum(flat_lab - 1, 0)] | (flat_lab == 0), wgt, 1.0)
+    wsum = np.bincount(flat_lab, weights=wgt, minlength=n + 1)[1:]
     x = np.bincount(flat_lab, weights=wgt * cols.ravel(), minlength=n + 1)[1:] / wsum
     y = np.bincount(flat_lab, weights=wgt * rows.ravel(), minlength=n + 1)[1:] / wsum
     if type_channel is not None:
         typ = np.asarray(type_channel, dtype=np.float32)
-        raw = np.bincount(flat_lab, weights=typ.ravel(), minlength=n + 1)[1:] / area
-        tdark = dark if type_dark is None else float(type_dark)
         rel_illum = illum / float(np.median(illum))
-        ill_c = np.bincount(flat_lab, weights=rel_illum.ravel(), minlength=n + 1)[1:] / area
+        _, raw = _means(labels, n, typ)
+        _, ill_c = _means(labels, n, rel_illum)
+        if ring > 0:
+            from skimage.segmentation import expand_labels
+
+            around = expand_labels(labels, distance=ring)
+            around[labels > 0] = 0
+            count, raw_r = _means(around, n, typ)
+            _, ill_r = _means(around, n, rel_illum)
+            has = count > 0
+            raw, ill_c = np.where(has, raw_r, raw), np.where(has, ill_r, ill_c)
+        tdark = dark if type_dark is None else float(type_dark)
         floor = 0.05 * max(float(np.median(raw)), 1e-12)
         corr = np.maximum(raw - tdark, floor) / ill_c
     else:
         raw = corr = np.full(n, np.nan)
     return Nuclei(x=x, y=y, area=area, intensity=corr, intensity_raw=raw,
-                  shape=(int(nuc.shape[0]), int(nuc.shape[1])), diameter=float(diameter),
+                  shape=(int(labels.shape[0]), int(labels.shape[1])), diameter=diameter,
                   labels=labels if keep_labels else None)
 
 
+def measure_nuclei(labels: np.ndarray, nuclear: np.ndarray,
+                   type_channel: np.ndarray | None = None, *, sigma: float = 1.0,
+                   ring: float = 0.0, type_dark: float | None = None,
+                   keep_labels: bool = False, source: str = "image") -> Nuclei:
+    """The measurements of :func:`segment_nuclei` for the nuclei of a given label image
+    ``labels`` (0 = background, nuclei ``1..n`` consecutive, as :func:`.labels.relabel`
+    makes them): centroids weighted by the flat-fielded nuclear channel, areas, and the
+    type channel inside each nucleus or in a ring of ``ring`` px around it. Since the
+    nuclei are known, the illumination estimate is the Gaussian-weighted mean of the
+    nuclear pixels only (width 4 nuclear diameters), so that sparse regions do not look
+    dim."""
+    lab = np.asarray(labels)
+    for name, img in (("nuclear channel", nuclear), ("type channel", type_channel)):
+        if img is not None and np.shape(img) != lab.shape:
+            raise ConfigError(f"{source}: the label image is {lab.shape[1]} x {lab.shape[0]} "
+                              f"px, the {name} {np.shape(img)[-1]} x {np.shape(img)[0]} px")
+    n = int(lab.max()) if lab.size else 0
+    if n == 0:
+        raise ConfigError(f"{source}: the label image holds no nuclei (all zero)")
+    area = np.bincount(lab.ravel(), minlength=n + 1)[1:]
+    diameter = 2.0 * float(np.sqrt(np.median(area) / np.pi))
+    sm, dark, _ = _flatfield(np.asarray(nuclear), sigma, diameter, source)
+    # the nuclei are known: the illumination is the local mean brightness of nuclear
+    # pixels only (a normalised convolution), not diluted by the space between nuclei
+    inside = (lab > 0).astype(np.float32)
+    width = 4.0 * diameter
+    den = _illumination(inside, width)
+    num = _illumination(sm * inside, width)
+    typical = float(np.sum(sm * inside) / max(float(inside.sum()), 1.0))
+    illum = np.where(den > 1e-3, num / np.maximum(den, 1e-3), typical)
+    illum = np.maximum(illum, 0.2 * typical + 1e-12)
+    return _measure(lab, n, sm / illum, illum, dark, type_channel, type_dark, ring, diameter,
+                    keep_labels)
+
+
+_MEASURE_KW = ("sigma", "ring", "type_dark", "keep_labels")
+
+
 def iter_stack_nuclei(stack: TiffStack, *, frames: Sequence[int] | None = None,
-                      progress: bool = True, **kw) -> Iterator[tuple[int, Nuclei]]:
-    """Segment the frames of ``stack`` one at a time (lazily), yielding
-    ``(frame, Nuclei)``; ``kw`` go to :func:`segment_nuclei`. A progress line on stderr
-    shows the frames done when ``progress`` is true."""
+                      progress: bool = True, labels=None, **kw) -> Iterator[tuple[int, Nuclei]]:
+    """Segment the frames of ``stack`` one at a time (lazily), yielding ``(frame,
+    Nuclei)``; ``kw`` go to :func:`segment_nuclei`. With ``labels`` (a
+    :class:`~.labels.LabelStack` of the same frames and size) the nuclei are its labels,
+    measured by :func:`measure_nuclei` (``kw``: ``sigma``, ``ring``, ``type_dark``,
+    ``keep_labels``). A progress line on stderr shows the frames done when ``progress``."""
+    if labels is not None:
+        if labels.n_frames != stack.n_frames or tuple(labels.shape) != tuple(stack.shape):
+            raise ConfigError(f"{labels.path}: {labels.n_frames} label frame(s) of "
+                              f"{labels.shape[1]} x {labels.shape[0]} px do not match "
+                              f"{stack.path} ({stack.n_frames} frame(s) of {stack.shape[1]} x "
+                              f"{stack.shape[0]} px)")
+        extra = sorted(set(kw) - set(_MEASURE_KW))
+        if extra:
+            raise ConfigError(f"segmentation options {', '.join(extra)} do not apply to "
+                              "given label images")
     todo = list(range(stack.n_frames)) if frames is None else list(frames)
     bar = Progress(len(todo), progress)
     try:
         for k, t in enumerate(todo):
             nuc, typ = stack.frame(t)
-            yield t, segment_nuclei(nuc, typ, source=f"{stack.path} frame {t}", **kw)
+            src = f"{stack.path} frame {t}"
+            if labels is None:
+                yield t, segment_nuclei(nuc, typ, source=src, **kw)
+            else:
+                yield t, measure_nuclei(labels.frame(t), nuc, typ, source=src, **kw)
             bar.update(k + 1)
     finally:
         bar.close()

@@ -7,7 +7,12 @@ Per frame (time point) of a sample:
   ``DP_b = (<N_s/N_t>_b - x_b) / (1 - x_b)`` (Fig. 6e), with ``N_s``/``N_t`` the same-type
   and all Voronoi neighbours of a cell, the average over the interior cells of type ``b``
   (see :mod:`.neighbors`) and ``x_b`` the number fraction of type ``b`` among all nuclei
-  of the frame; ``dp`` is eq. 3 averaged over all interior cells;
+  of the frame; at ``x_b = 1/2`` it is eq. 3 restricted to type ``b``, so this is the number
+  to compare with the simulations' DP;
+* ``dp_excess_by_type[b] = <N_s/N_t>_b - x_b``, the paper's experimental definition ("we
+  measure number of neighbors for each cell type and subtract off the corresponding
+  number fraction"), ``(1 - x_b)`` times ``dp_by_type[b]`` (half of it at 50:50);
+* ``dp``: eq. 3 averaged over all interior cells;
 * ``dp_null_sd[b]``: standard deviation of ``DP_b`` under random relabelling of the same
   cells (types shuffled, ``n_null`` times), the scale of "zero within noise";
 * ``ratio = n_1 / n_0``, the number ratio of the two types (Fig. S10c);
@@ -29,6 +34,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..analysis import mixing, structure
+from ..errors import ConfigError
 from .neighbors import VoronoiFrame, voronoi_neighbors
 
 
@@ -43,6 +49,7 @@ class FrameObservables:
     n_by_type: dict[int, int]
     fractions: dict[int, float]
     dp_by_type: dict[int, float]
+    dp_excess_by_type: dict[int, float]
     dp: float
     ratio: float
     dp_null_sd: dict[int, float] = field(default_factory=dict)
@@ -59,6 +66,7 @@ class FrameObservables:
                 "n_interior": self.n_interior,
                 "n_by_type": {str(k): int(v) for k, v in self.n_by_type.items()},
                 "fractions": keyed(self.fractions), "dp_by_type": keyed(self.dp_by_type),
+                "dp_excess_by_type": keyed(self.dp_excess_by_type),
                 "dp": clean(self.dp), "ratio": clean(self.ratio),
                 "dp_null_sd": keyed(self.dp_null_sd)}
 
@@ -78,6 +86,7 @@ def frame_observables(points: np.ndarray, types: np.ndarray,
     frac_arr = [fr[0], fr[1]]
     dpb = mixing.demixing_by_type(t, vf.pairs, include=vf.interior, fractions=frac_arr)
     dpb = {b: float(dpb.get(b, np.nan)) for b in (0, 1)}
+    excess = {b: dpb[b] * (1.0 - fr[b]) for b in (0, 1)}
     dp = mixing.demixing_parameter(t, vf.pairs, include=vf.interior)
     null = {}
     if n_null > 0:
@@ -92,7 +101,8 @@ def frame_observables(points: np.ndarray, types: np.ndarray,
     ratio = n_by[1] / n_by[0] if n_by[0] else float("nan")
     obs = FrameObservables(frame=int(frame), time=float(frame) * float(time_step),
                            n_nuclei=int(t.size), n_interior=int(vf.interior.sum()),
-                           n_by_type=n_by, fractions=fr, dp_by_type=dpb, dp=float(dp),
+                           n_by_type=n_by, fractions=fr, dp_by_type=dpb,
+                           dp_excess_by_type=excess, dp=float(dp),
                            ratio=float(ratio), dp_null_sd=null)
     return obs, vf
 
@@ -131,6 +141,8 @@ def series_rows(results: list[FrameObservables]) -> list[dict]:
                      "n_type1": o.n_by_type[1], "x_type1": o.fractions[1],
                      "ratio_1_0": o.ratio, "dp": o.dp, "dp_type0": o.dp_by_type[0],
                      "dp_type1": o.dp_by_type[1],
+                     "dp_excess_type0": o.dp_excess_by_type[0],
+                     "dp_excess_type1": o.dp_excess_by_type[1],
                      "dp_null_sd_type0": o.dp_null_sd.get(0, float("nan")),
                      "dp_null_sd_type1": o.dp_null_sd.get(1, float("nan"))})
     return rows
@@ -162,6 +174,8 @@ class SampleResult:
     """per frame, :meth:`Classification.to_dict` (image input only)"""
     extra: dict[int, dict[str, np.ndarray]] = field(default_factory=dict)
     """per frame, per-nucleus measurements (area, intensity, ...; image input only)"""
+    labels: dict[int, np.ndarray] = field(default_factory=dict)
+    """per frame, the label image of the nuclei (image input with ``keep_labels``)"""
 
     def frame_dicts(self) -> list[dict]:
         out = []
@@ -173,35 +187,65 @@ class SampleResult:
         return out
 
 
+def _in_window(x, y, window) -> np.ndarray:
+    x0, y0, x1, y1 = window
+    return (x >= x0) & (x <= x1) & (y >= y0) & (y <= y1)
+
+
 def analyze_table(table, *, window: tuple[float, float, float, float] | None = None,
-                  time_step: float = 1.0, n_null: int = 100) -> SampleResult:
+                  time_step: float = 1.0, n_null: int = 100, classify_column: str | None = None,
+                  threshold: float | None = None, method: str = "otsu",
+                  bright_type: int = 1) -> SampleResult:
     """Observables of every frame of a :class:`~.tables.NucleiTable`; ``window`` (px)
-    defaults to the bounding box of all its nuclei (the same for every frame)."""
+    defaults to the bounding box of all its nuclei (the same for every frame). With
+    ``classify_column`` the types are classified per frame from that intensity column
+    (:func:`~.classify.classify_types` with ``threshold``, ``method``, ``bright_type``)
+    instead of taken from the table."""
+    from .classify import classify_types
+
     if window is None:
         window = (float(table.x.min()), float(table.y.min()), float(table.x.max()),
                   float(table.y.max()))
+    elif not _in_window(table.x, table.y, window).any():
+        raise ConfigError(f"--window {' '.join(f'{v:g}' for v in window)}: none of the "
+                          f"{len(table)} nuclei of {table.source} lie in it (they span x "
+                          f"{table.x.min():g}..{table.x.max():g}, y {table.y.min():g}.."
+                          f"{table.y.max():g})")
+    if classify_column is not None and classify_column not in table.extra:
+        raise ConfigError(f"{table.source}: no numeric column {classify_column!r} to classify "
+                          f"from (numeric columns: {', '.join(table.extra) or 'none'})")
     res = SampleResult(table.source, tuple(window), [], {}, {})
     for f in table.frames:
         pts, typ = table.select(int(f))
+        src = f"{table.source} frame {int(f)}"
+        if classify_column is not None:
+            cl = classify_types(table.extra[classify_column][table.frame == f],
+                                threshold=threshold, method=method, bright_type=bright_type,
+                                source=f"{src}, column {classify_column!r}")
+            typ = cl.types
+            res.classification[int(f)] = cl.to_dict()
         obs, _ = frame_observables(pts, typ, window, frame=int(f), time_step=time_step,
-                                   n_null=n_null, source=f"{table.source} frame {int(f)}")
+                                   n_null=n_null, source=src)
         res.frames.append(obs)
         res.points[int(f)], res.types[int(f)] = pts, typ
     return res
 
 
-def analyze_stack(stack, *, frames=None, time_step: float = 1.0, n_null: int = 100,
-                  threshold: float | None = None, method: str = "otsu", bright_type: int = 1,
-                  progress: bool = True, **segment_kw) -> SampleResult:
-    """Segment, classify and analyse the frames of a :class:`~.nuclei.TiffStack` one at a
-    time (types are classified per frame, so slow bleaching does not matter);
-    ``segment_kw`` go to :func:`~.nuclei.segment_nuclei`."""
+def analyze_stack(stack, *, frames=None, labels=None, time_step: float = 1.0,
+                  n_null: int = 100, threshold: float | None = None, method: str = "otsu",
+                  bright_type: int = 1, progress: bool = True, **nuclei_kw) -> SampleResult:
+    """Segment (or, with a :class:`~.labels.LabelStack` ``labels``, measure), classify and
+    analyse the frames of a :class:`~.stack.TiffStack` one at a time (types are
+    classified per frame, so slow bleaching does not matter); ``nuclei_kw`` go to
+    :func:`~.nuclei.segment_nuclei` or :func:`~.nuclei.measure_nuclei`. Label images
+    kept with ``keep_labels=True`` are in ``SampleResult.labels``."""
     from .classify import classify_types
     from .nuclei import image_window, iter_stack_nuclei
 
     window = image_window(stack.shape)
     res = SampleResult(str(stack.path), window, [], {}, {})
-    for f, nuc in iter_stack_nuclei(stack, frames=frames, progress=progress, **segment_kw):
+    for f, nuc in iter_stack_nuclei(stack, frames=frames, progress=progress, labels=labels,
+                                    **nuclei_kw):
         src = f"{stack.path} frame {f}"
         cl = classify_types(nuc.intensity, threshold=threshold, method=method,
                             bright_type=bright_type, source=src)
@@ -212,4 +256,6 @@ def analyze_stack(stack, *, frames=None, time_step: float = 1.0, n_null: int = 1
         res.classification[f] = cl.to_dict()
         res.extra[f] = {"area": nuc.area, "intensity": nuc.intensity,
                         "intensity_raw": nuc.intensity_raw, "p_type1": cl.probability}
+        if nuc.labels is not None:
+            res.labels[f] = nuc.labels
     return res

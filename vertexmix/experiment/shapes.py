@@ -3,20 +3,28 @@
 Outlines come from
 
 * a CSV of outline vertices, one row per vertex, in order around each cell:
-  ``cell,x,y[,type]`` (``cell`` any label; rows of one cell consecutive or not, their
-  order in the file is the order around the cell);
+  ``cell,x,y[,type][,isolate]`` (``cell`` any label; rows of one cell consecutive or not,
+  their order in the file is the order around the cell; ``isolate`` names the isolate or
+  field of each cell, see :mod:`.isolates`);
 * an ImageJ/Fiji ROI set (``.zip`` or a single ``.roi``; the paper's polygon-tool
-  outlines), read with roifile; ROIs that are not areas (lines, points) are skipped;
+  outlines, the wand tool's traced outlines, cellpose's ROI export), read with roifile;
+  ROIs that are not areas (lines, points) are skipped;
 * a label image (TIFF/PNG; 0 = background or boundary, each cell one positive label),
-  whose outlines are traced with ``skimage.measure.find_contours`` at the half-pixel level
-  and simplified with ``approximate_polygon`` (``tolerance`` px, default 1) to remove the
-  pixel staircase; cells touching the image border are dropped (incomplete).
+  whose outlines are traced with ``skimage.measure.find_contours`` at the half-pixel
+  level; cells touching the image border are dropped (incomplete).
+
+Every outline, whatever its source, is simplified the same way before it is measured
+(:func:`simplify`: Douglas-Peucker, ``skimage.measure.approximate_polygon`` with
+``tolerance`` px, default 1), which removes the pixel staircase of traced outlines: the
+perimeter of a staircase is its L1 length, up to ``4/pi`` times the true one, which would
+fake a shape difference. A hand-drawn polygon keeps its vertices (each is more than a
+pixel off the line through its neighbours); ``tolerance = 0`` measures outlines as given.
 
 ``P`` and ``A`` are the perimeter and the (absolute shoelace) area of the polygon, so a
 polygon input gives the exact value (regular hexagon ``2 sqrt(2 sqrt 3) = 3.7224``,
-square 4); for rasterised polygons of ~40 px radius the label-image route agrees to
-about 1 %. Lengths are in the input's units (px), areas scaled by ``pixel_size**2`` when
-given; ``q`` is dimensionless.
+square 4); rasterised or pixel-traced polygons of 40 px radius agree to within 1 %.
+Lengths are in the input's units (px), areas scaled by ``pixel_size**2`` when given;
+``q`` is dimensionless.
 
 Statistics per type: count, mean, standard deviation (``ddof = 1``), and Welch's t-test of
 the two types' means (``scipy.stats.ttest_ind(equal_var=False)``, two-sided), as the paper
@@ -34,6 +42,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ConfigError
+from .stack import open_tiff, quiet_tifffile
 from .tables import _number
 
 
@@ -47,6 +56,8 @@ class Outlines:
     source: str = "outlines"
     skipped: int = 0
     """inputs that were not usable outlines (non-area ROIs, border cells, < 3 vertices)"""
+    isolates: list[str] | None = None
+    """isolate (or field) of each cell, when the input names them"""
 
     def __len__(self) -> int:
         return len(self.polygons)
@@ -76,21 +87,56 @@ def shape_index(polygon: np.ndarray) -> float:
     return p / np.sqrt(a) if a > 0 else float("nan")
 
 
-def _clean(poly: np.ndarray) -> np.ndarray | None:
+def untrace(polygon: np.ndarray) -> np.ndarray:
+    """A pixel-edge trace (every edge horizontal or vertical, every vertex on one unit
+    lattice, as Fiji's wand tool and cellpose's ROI export write them) turned into the
+    polygon through the midpoints of its unit edges: the marching-squares contour of the
+    same pixels at the half level, i.e. exactly the outline a label image gives. Any
+    other polygon is returned unchanged."""
+    q = np.asarray(polygon, dtype=np.float64)
+    d = np.roll(q, -1, axis=0) - q
+    frac = q - q[0]
+    on_lattice = np.allclose(frac, np.round(frac), atol=1e-6)
+    axis = np.all((np.abs(d[:, 0]) < 1e-9) | (np.abs(d[:, 1]) < 1e-9))
+    if q.shape[0] < 4 or not (on_lattice and axis):
+        return q
+    steps = np.rint(np.abs(d).sum(axis=1)).astype(np.int64)
+    unit = d / np.maximum(steps, 1)[:, None]
+    k = np.concatenate([np.arange(n) for n in steps])
+    start = np.repeat(q, steps, axis=0) + np.repeat(unit, steps, axis=0) * k[:, None]
+    return start + 0.5 * np.repeat(unit, steps, axis=0)
+
+
+def simplify(polygon: np.ndarray, tolerance: float = 1.0) -> np.ndarray:
+    """A closed polygon ``(K, 2)`` simplified by Douglas-Peucker (``tolerance`` px: no
+    vertex of the input is farther than that from the output), closing vertex not
+    repeated; ``tolerance = 0`` returns it unchanged."""
+    from skimage.measure import approximate_polygon
+
+    q = np.asarray(polygon, dtype=np.float64)
+    if tolerance <= 0 or q.shape[0] < 4:
+        return q
+    out = approximate_polygon(np.vstack([q, q[:1]]), tolerance)
+    return out[:-1] if out.shape[0] > 1 and np.allclose(out[0], out[-1]) else out
+
+
+def _clean(poly: np.ndarray, tolerance: float = 0.0) -> np.ndarray | None:
     q = np.asarray(poly, dtype=np.float64)
     if q.shape[0] > 1 and np.allclose(q[0], q[-1]):
         q = q[:-1]
+    q = simplify(untrace(q), tolerance)
     if q.shape[0] < 3 or area_perimeter(q)[0] <= 0:
         return None
     return q
 
 
 def read_outlines_csv(path: str | Path, cell_type: int | None = None,
-                      columns: Mapping[str, str] | None = None) -> Outlines:
-    """Outlines from a CSV of vertices ``cell,x,y[,type]`` (module docstring). Without a
-    ``type`` column every cell gets ``cell_type`` (default 0)."""
+                      columns: Mapping[str, str] | None = None, *,
+                      tolerance: float = 1.0) -> Outlines:
+    """Outlines from a CSV of vertices ``cell,x,y[,type][,isolate]`` (module docstring).
+    Without a ``type`` column every cell gets ``cell_type`` (default 0)."""
     path = Path(path)
-    names = {"cell": "cell", "x": "x", "y": "y", "type": "type"}
+    names = {"cell": "cell", "x": "x", "y": "y", "type": "type", "isolate": "isolate"}
     names.update(columns or {})
     try:
         text = path.read_text(encoding="utf-8-sig")
@@ -105,8 +151,10 @@ def read_outlines_csv(path: str | Path, cell_type: int | None = None,
                           "tables need cell, x, y")
     ic, ix, iy = (header.index(names[k]) for k in ("cell", "x", "y"))
     it = header.index(names["type"]) if names["type"] in header else None
+    ii = header.index(names["isolate"]) if names["isolate"] in header else None
     cells: dict[str, list[tuple[float, float]]] = {}
     ctype: dict[str, int] = {}
+    ciso: dict[str, str] = {}
     for lineno, row in enumerate(rd, start=2):
         if not row or all(not c.strip() for c in row):
             continue
@@ -123,22 +171,31 @@ def read_outlines_csv(path: str | Path, cell_type: int | None = None,
                 raise ConfigError(f"{where}, column {names['type']!r}: type must be 0 or 1")
             if ctype.setdefault(key, int(t)) != int(t):
                 raise ConfigError(f"{where}: cell {key!r} has two different types")
-    polys, types, labels, skipped = [], [], [], 0
+        if ii is not None:
+            iso = row[ii].strip()
+            if not iso:
+                raise ConfigError(f"{where}, column {names['isolate']!r}: empty isolate")
+            if ciso.setdefault(key, iso) != iso:
+                raise ConfigError(f"{where}: cell {key!r} belongs to two isolates")
+    polys, types, labels, isolates, skipped = [], [], [], [], 0
     for key, pts in cells.items():
-        q = _clean(np.array(pts))
+        q = _clean(np.array(pts), tolerance)
         if q is None:
             skipped += 1
             continue
         polys.append(q)
         types.append(ctype.get(key, 0 if cell_type is None else cell_type))
         labels.append(key)
+        isolates.append(ciso.get(key, ""))
     if not polys:
         raise ConfigError(f"{path}: no cell outline with 3 or more vertices and non-zero area")
-    return Outlines(polys, np.asarray(types, dtype=np.int32), labels, str(path), skipped)
+    return Outlines(polys, np.asarray(types, dtype=np.int32), labels, str(path), skipped,
+                    isolates if ii is not None else None)
 
 
-def read_roi_zip(path: str | Path, cell_type: int = 0) -> Outlines:
-    """Outlines from an ImageJ/Fiji ROI set (``.zip``) or ``.roi`` file."""
+def read_roi_zip(path: str | Path, cell_type: int = 0, *, tolerance: float = 1.0) -> Outlines:
+    """Outlines from an ImageJ/Fiji ROI set (``.zip``) or ``.roi`` file, simplified with
+    ``tolerance`` px (:func:`simplify`)."""
     import roifile
 
     path = Path(path)
@@ -153,7 +210,7 @@ def read_roi_zip(path: str | Path, cell_type: int = 0) -> Outlines:
                   roifile.ROI_TYPE.TRACED, roifile.ROI_TYPE.RECT, roifile.ROI_TYPE.OVAL}
     polys, labels, skipped = [], [], 0
     for k, roi in enumerate(rois):
-        q = _clean(roi.coordinates()) if roi.roitype in area_types else None
+        q = _clean(roi.coordinates(), tolerance) if roi.roitype in area_types else None
         if q is None:
             skipped += 1
             continue
@@ -171,7 +228,7 @@ def outlines_from_labels(labels: np.ndarray, cell_type: int = 0, *, tolerance: f
     """Outlines traced from a label image (module docstring); polygon vertices are
     ``(x, y)`` px = (column, row)."""
     from scipy import ndimage as ndi
-    from skimage.measure import approximate_polygon, find_contours
+    from skimage.measure import find_contours
 
     lab = np.asarray(labels)
     if lab.ndim != 2 or not np.issubdtype(lab.dtype, np.integer):
@@ -193,9 +250,7 @@ def outlines_from_labels(labels: np.ndarray, cell_type: int = 0, *, tolerance: f
             skipped += 1
             continue
         c = max(cont, key=len)
-        if tolerance > 0:
-            c = approximate_polygon(c, tolerance)
-        q = _clean(c[:, ::-1] + np.array([c0 - 1, r0 - 1]))
+        q = _clean(c[:, ::-1] + np.array([c0 - 1, r0 - 1]), tolerance)
         if q is None:
             skipped += 1
             continue
@@ -211,23 +266,32 @@ def outlines_from_labels(labels: np.ndarray, cell_type: int = 0, *, tolerance: f
 def load_outlines(path: str | Path, cell_type: int | None = None, **kw) -> Outlines:
     """Outlines from a file, by its suffix: ``.csv``, ``.zip``/``.roi``, or a label image
     (``.tif``, ``.tiff``, ``.png``). ``cell_type`` applies to every cell (CSV: only when
-    it has no ``type`` column); default 0."""
+    it has no ``type`` column); default 0. ``kw``: ``tolerance`` (px) of :func:`simplify`,
+    and for label images ``exclude_border``."""
     path = Path(path)
     suf = path.suffix.lower()
+    tol = {"tolerance": kw["tolerance"]} if "tolerance" in kw else {}
     if suf == ".csv":
-        return read_outlines_csv(path, cell_type)
+        return read_outlines_csv(path, cell_type, **tol)
     t = 0 if cell_type is None else cell_type
     if suf in (".zip", ".roi"):
-        return read_roi_zip(path, t)
+        return read_roi_zip(path, t, **tol)
     if suf in (".tif", ".tiff", ".png"):
         if not path.exists():
             raise ConfigError(f"{path}: no such label image")
-        if suf == ".png":
-            from skimage.io import imread
-            img = imread(path)
-        else:
-            import tifffile
-            img = tifffile.imread(path)
+        try:
+            if suf == ".png":
+                from skimage.io import imread
+                img = imread(path)
+            else:
+                tif, series = open_tiff(path, "label image")
+                with tif, quiet_tifffile():
+                    img = series.asarray()
+        except ConfigError:
+            raise
+        except Exception as exc:
+            raise ConfigError(f"{path}: cannot read the label image ({exc}); truncated or "
+                              "corrupt?") from None
         return outlines_from_labels(np.squeeze(img), t, source=str(path), **kw)
     raise ConfigError(f"{path}: unknown outline format {suf!r} (use .csv, .zip, .roi, .tif, "
                       ".png)")

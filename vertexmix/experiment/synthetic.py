@@ -146,14 +146,20 @@ def render_tissue(tissue, *, px_per_unit: float = 25.0, margin: float = 1.0,
 
 
 def write_stack(path: str | Path, frames: list[SyntheticFrame], *,
-                pixel_size: float | None = None) -> None:
-    """Write frames as one ``TCYX`` uint16 TIFF (channel 0 nuclear, 1 type), atomically;
-    ``pixel_size`` (µm per px) is stored in the resolution tags."""
+                pixel_size: float | None = None, time_step: float | None = None) -> None:
+    """Write frames as one ``TCYX`` uint16 ImageJ TIFF (channel 0 nuclear, 1 type),
+    atomically; ``pixel_size`` (µm per px) and ``time_step`` (hours per frame) are stored
+    as ImageJ calibration (resolution tags with unit µm, ``finterval`` in s), which
+    :mod:`.metadata` reads back."""
     import tifffile
 
     data = np.stack([np.stack([f.nuclear, f.type_channel]) for f in frames])
+    meta: dict = {"axes": "TCYX"}
     kw = {}
     if pixel_size:
         kw["resolution"] = (1.0 / pixel_size, 1.0 / pixel_size)
+        meta["unit"] = "um"
+    if time_step:
+        meta["finterval"] = time_step * 3600.0
     with atomic_path(path) as tmp:
-        tifffile.imwrite(tmp, data, metadata={"axes": "TCYX"}, **kw)
+        tifffile.imwrite(tmp, data, imagej=True, metadata=meta, **kw)
