@@ -164,7 +164,7 @@ def test_analyze_refuses_bad_bins_mixed_ensembles_and_duplicates(trajs, tmp_path
     o = tmp_path / "o"
     assert main(["analyze", str(trajs[0]), "--out", str(o), "--bin-width", "1e-9"]) == 2
     err = capsys.readouterr().err
-    assert "--bin-width" in err or "bin_width" in err
+    assert "--bin-width: 1e-09 would need" in err
     assert "4e+09 bins" in err and len(err.strip().splitlines()) == 1
     assert code(["analyze", str(trajs[0]), "--out", str(o), "--bin-width", "inf"]) == 2
     assert "--bin-width" in capsys.readouterr().err

@@ -149,13 +149,13 @@ def resolve_t_eq(traj: Trajectory, t_eq: float | None) -> tuple[float, str]:
     return T_EQ_TABLES, "Tables S1-S2 (no run.t_eq stored in the run)"
 
 
-def gr_bins(r_max: float, bin_width: float) -> int:
+def gr_bins(r_max: float, bin_width: float, name: str = "bin_width") -> int:
     """Number of g(r) bins of ``bin_width`` up to ``r_max``, refused above :data:`MAX_BINS`
-    (before anything is allocated)."""
-    real_number("bin_width", bin_width, lo=0.0, open_lo=True)
+    (before anything is allocated); ``name`` is the culprit named in the error."""
+    real_number(name, bin_width, lo=0.0, open_lo=True)
     n = r_max / bin_width
     if not n <= MAX_BINS:
-        raise ConfigError(f"bin_width: {bin_width:g} would need {n:.3g} bins up to r_max = "
+        raise ConfigError(f"{name}: {bin_width:g} would need {n:.3g} bins up to r_max = "
                           f"{r_max:g} (at most {MAX_BINS:,}); use a bin width of at least "
                           f"{r_max / MAX_BINS:.3g}")
     return max(1, int(round(n)))

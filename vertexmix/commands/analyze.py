@@ -89,7 +89,7 @@ def main(args) -> int:
         with Trajectory(path) as traj:
             cells[path] = traj.n_cells
             gr_bins(0.5 * float(traj.box.min()) if args.r_max is None else args.r_max,
-                    args.bin_width)
+                    args.bin_width, "--bin-width")
     if len(set(cells.values())) > 1:
         listing = ", ".join(f"{p}: {n}" for p, n in cells.items())
         raise ConfigError(f"analyze: an ensemble averages runs of one N; got {listing}")
