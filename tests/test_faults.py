@@ -270,6 +270,7 @@ BAD_RUN = [
     (["--analyze-every", "-3"], "run.analyze_every"),
     (["--lloyd-steps", "1e400"], "tissue.lloyd_steps"),
     (["--steps", "100000000000000000", "--write-every", "1"], "trajectory.h5"),
+    (["--steps", "1e14", "--write-every", "1e14", "--analyze-every", "1"], "live-analysis"),
     (["--dt", "nan"], "dynamics.dt"),
     (["--temperature", "inf"], "dynamics.temperature"),
     (["--fraction", "2"], "tissue.fraction"),

@@ -75,15 +75,23 @@ def frame_bytes(n_cells: int) -> int:
     return 2 * n_cells * 2 * 8 + 32
 
 
+SAMPLE_BYTES = 7 * 8 + 4 * 8
+"""Bytes of one live-analysis sample: dp, dp_by_type, cluster_radius and
+largest_cluster_fraction (7 float64) and their steps."""
+
+
 def check_output_size(cfg: dict, out: Path, steps: int | None = None) -> None:
     """Refuse a run whose tissue cannot fit in memory, or whose trajectory cannot fit on
     ``out``'s disk (a lower bound: the positions of every frame)."""
     total = cfg["run"]["steps"] if steps is None else steps
     cells = check_cells(cfg["tissue"]["cells"])
     frames = total // cfg["run"]["write_every"] + 2
-    check_disk(str(out / TRAJECTORY), frames * frame_bytes(cells), out,
-               f"{frames:,} frames of {cells:,} cells: run.steps / run.write_every + 2; raise "
-               "run.write_every or lower run.steps")
+    every = cfg["run"]["analyze_every"]
+    samples = total // every + 2 if every else 0
+    check_disk(str(out / TRAJECTORY), frames * frame_bytes(cells) + samples * SAMPLE_BYTES,
+               out, f"{frames:,} frames of {cells:,} cells (run.steps / run.write_every + 2) "
+               f"and {samples:,} live-analysis samples; raise run.write_every or "
+               "run.analyze_every, or lower run.steps")
 
 
 def _check_inputs(out: Path, inputs) -> None:
