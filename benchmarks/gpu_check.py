@@ -202,8 +202,11 @@ def agreement(p: dict, workers: int) -> dict:
         with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
             cpu = list(pool.map(cpu_replica, configs, [p] * len(configs)))
         t_cpu = time.perf_counter() - t0
+        work = len(configs) * p["steps"]  # replica-steps, sampling and start-up included
         result[f"s0={s0}"] = {"observables": compare(gpu, cpu), "gpu_seconds": t_gpu,
-                              "cpu_seconds": t_cpu, "cpu_workers": workers}
+                              "cpu_seconds": t_cpu, "cpu_workers": workers,
+                              "gpu_replica_steps_per_second": work / t_gpu,
+                              "cpu_replica_steps_per_second": work / t_cpu}
     return result
 
 
