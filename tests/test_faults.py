@@ -538,3 +538,20 @@ def test_fuzzed_flags_and_sweep_files_fail_only_with_named_errors():
 
     flag_value()
     sweep_table()
+
+
+def test_a_file_system_without_locks_runs_with_a_one_line_warning(tmp_path, capsys,
+                                                                  monkeypatch):
+    import errno
+    import fcntl
+
+    def no_locks(fd, op):
+        raise OSError(errno.ENOLCK, "No locks available")
+
+    monkeypatch.setattr(fcntl, "flock", no_locks)
+    assert main(["run", "--out", str(tmp_path / "r"), "--cells", "16", "--steps", "10",
+                 "--json"]) == 0
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("vertexmix: warning:")
+    assert "does not support locks" in err[0] and str(tmp_path / "r") in err[0]
+    assert not (tmp_path / "r" / LOCK_NAME).exists()

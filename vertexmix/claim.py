@@ -20,7 +20,9 @@ Shared file systems: ``flock`` is exclusive between processes on one host. Acros
 works only where the file system forwards locks (Linux NFSv4 and NFSv3 with ``lockd``
 emulate it with byte-range locks; Lustre needs the ``flock`` mount option, some FUSE or
 SMB mounts ignore it). On such a file system two hosts writing one folder are not
-detected: give each host its own folders (a sweep's runs each have their own).
+detected: give each host its own folders (a sweep's runs each have their own). Where
+``flock`` fails outright (``ENOLCK``: NFS without ``lockd``), the claim goes on unlocked
+with a :class:`VertexmixWarning` that says so.
 """
 
 from __future__ import annotations
@@ -31,12 +33,15 @@ import fcntl
 import os
 import socket
 import time
+import warnings
 from collections.abc import Iterator
 from pathlib import Path
 
-from .errors import ClaimError
+from .errors import ClaimError, VertexmixWarning
 
 LOCK_NAME = ".vertexmix.lock"
+_NO_LOCKS = {errno.ENOLCK, errno.EOPNOTSUPP, errno.ENOSYS, errno.EINVAL}
+"""flock errors of file systems without locks: the claim goes on unlocked, with a warning."""
 
 
 def _owner_text() -> str:
@@ -79,6 +84,7 @@ class Claim:
             raise ClaimError(f"{self.folder}: no such folder")
         self.path = self.folder / LOCK_NAME
         self.stale_owner: dict | None = None
+        self.locked = True
         self._fd = self._acquire()
 
     def _acquire(self) -> int:
@@ -87,6 +93,14 @@ class Claim:
             try:
                 fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
             except OSError as exc:
+                if exc.errno in _NO_LOCKS:
+                    warnings.warn(f"{self.folder}: this file system does not support locks "
+                                  f"({exc.strerror}), so nothing stops a second process from "
+                                  "writing this folder at the same time", VertexmixWarning,
+                                  stacklevel=3)
+                    self.locked = False
+                    os.pwrite(fd, _owner_text().encode(), 0)
+                    return fd
                 os.close(fd)
                 if exc.errno not in (errno.EAGAIN, errno.EACCES, errno.EWOULDBLOCK):
                     raise ClaimError(f"{self.folder}: cannot lock {self.path.name}: "

@@ -13,7 +13,8 @@ One way to fail (docs/cli.md, "Guarantees"):
   library did not anticipate) is one line naming the file, exit status 2;
 * any other exception is a bug in vertexmix: its traceback is shown with a request to
   report it, exit status 3;
-* ``vertexmix --debug COMMAND ...`` shows the traceback of every error.
+* ``vertexmix --debug COMMAND ...`` shows the traceback of every error;
+* vertexmix's warnings (:class:`VertexmixWarning`) are one line, ``vertexmix: warning: ...``.
 """
 
 from __future__ import annotations
@@ -22,9 +23,10 @@ import argparse
 import importlib
 import sys
 import traceback
+import warnings
 
 from . import __version__
-from .errors import VertexmixError
+from .errors import VertexmixError, VertexmixWarning
 
 COMMANDS = ("run", "demo", "benchmark", "analyze", "minimize", "barrier", "tension",
             "experiment", "sweep", "reproduce", "export", "movie")
@@ -64,7 +66,19 @@ def _environment_error(exc: OSError) -> str:
     return f"{name}{exc.strerror or exc}"
 
 
+_SHOW_WARNING = warnings.showwarning
+
+
+def _one_line_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """vertexmix's own warnings as one line; other libraries' as Python shows them."""
+    if issubclass(category, VertexmixWarning):
+        print(f"vertexmix: warning: {message}", file=file or sys.stderr)
+    else:
+        _SHOW_WARNING(message, category, filename, lineno, file, line)
+
+
 def main(argv: list[str] | None = None) -> int:
+    warnings.showwarning = _one_line_warning
     parser = build_parser()
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):

@@ -32,3 +32,8 @@ class OutputError(VertexmixError, OSError):
 
 class FrameError(TrajectoryError, IndexError):
     """A frame index beyond the trajectory's frames; the message gives the valid range."""
+
+
+class VertexmixWarning(UserWarning):
+    """Something the user should know that does not stop the command; the command line
+    prints it as one line ``vertexmix: warning: ...``."""
