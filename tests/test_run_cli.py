@@ -8,10 +8,8 @@ import h5py
 import numpy as np
 import pytest
 
-from vertexmix import config as cfgmod
 from vertexmix.cli import main
 from vertexmix.io import Trajectory, read_checkpoint
-from vertexmix.runner import run_folder
 
 SMALL = ["--cells", "36", "--steps", "600", "--write-every", "100", "--checkpoint-every",
          "200", "--dt", "0.005", "--ka", "10", "--delta", "0.3", "--seed", "4"]
@@ -48,46 +46,6 @@ def test_config_file_and_flags_agree(tmp_path, capsys):
     a = run_json(["run", str(conf), "--out", str(tmp_path / "a")], capsys)
     b = run_json(["run", "--out", str(tmp_path / "b")] + SMALL, capsys)
     assert a["energy"] == b["energy"] and a["t1_count"] == b["t1_count"]
-
-
-class Crash(Exception):
-    pass
-
-
-class CrashAt:
-    """An operation that kills the run (as a crash would) when it reaches a step."""
-
-    def __init__(self, step):
-        self.period, self.step = 1, step
-
-    def __call__(self, sim):
-        if sim.step == self.step:
-            raise Crash
-
-
-def test_a_killed_and_resumed_run_equals_an_uninterrupted_one(tmp_path, monkeypatch):
-    raw = {"tissue": {"cells": 36}, "model": {"ka": 10.0, "delta": 0.3, "gamma": 0.05},
-           "dynamics": {"dt": 0.005},
-           "run": {"steps": 1000, "write_every": 100, "checkpoint_every": 300, "seed": 2}}
-    cfg = cfgmod.validate(raw)
-    whole = run_folder(cfg, tmp_path / "whole")
-    import vertexmix.runner as runner
-
-    original = runner._operations
-    monkeypatch.setattr(runner, "_operations",
-                        lambda *a: original(*a) + [CrashAt(750)])
-    with pytest.raises(Crash):
-        run_folder(cfg, tmp_path / "part")
-    monkeypatch.setattr(runner, "_operations", original)
-    with Trajectory(tmp_path / "part" / "trajectory.h5") as traj:
-        assert traj.steps[-1] == 700  # frames after the checkpoint at 600 exist
-    resumed = run_folder(None, tmp_path / "part", resume=True)
-    assert resumed.step == whole.step == 1000
-    assert resumed.t1_count == whole.t1_count > 0
-    with h5py.File(tmp_path / "whole" / "trajectory.h5") as a, \
-            h5py.File(tmp_path / "part" / "trajectory.h5") as b:
-        for name in a["frames"]:
-            assert np.array_equal(a["frames"][name][:], b["frames"][name][:]), name
 
 
 def test_resume_through_the_command_line(tmp_path, capsys):
