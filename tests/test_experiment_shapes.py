@@ -96,3 +96,95 @@ def test_cli_shapes(tmp_path, capsys):
     assert out["n_cells"] == 60 and out["shape_index"]["n"] == {"0": 30, "1": 30}
     assert out["shape_index"]["mean"]["0"] < out["shape_index"]["mean"]["1"]
     assert (tmp_path / "o" / "shape_index_hist.png").stat().st_size > 0
+
+
+def pixel_trace(mask):
+    """The pixel-edge outline of a simply connected mask, as Fiji's wand tool traces it:
+    a staircase along pixel borders, corners at half-integer coordinates."""
+    m = np.pad(mask, 1)
+    nxt = {}
+    for r, c in zip(*np.nonzero(m), strict=True):
+        x0, y0, x1, y1 = c - 0.5, r - 0.5, c + 0.5, r + 0.5
+        if not m[r - 1, c]:
+            nxt[(x1, y0)] = (x0, y0)
+        if not m[r + 1, c]:
+            nxt[(x0, y1)] = (x1, y1)
+        if not m[r, c - 1]:
+            nxt[(x0, y0)] = (x0, y1)
+        if not m[r, c + 1]:
+            nxt[(x1, y1)] = (x1, y0)
+    start = next(iter(nxt))
+    pts, p = [start], nxt[start]
+    while p != start:
+        pts.append(p)
+        p = nxt[p]
+    return np.array(pts) - 1.0
+
+
+@pytest.mark.parametrize("phase", [0.1, 0.5])
+def test_pixel_traced_hexagon_within_one_percent(tmp_path, phase):
+    mask = np.zeros((200, 200), bool)
+    poly = regular(6, 40, (100, 100), phase)
+    rr, cc = draw_polygon(poly[:, 1], poly[:, 0], mask.shape)
+    mask[rr, cc] = True
+    trace = pixel_trace(mask)
+    assert shapes.shape_index(trace) > 4.5  # the staircase as traced: +25 %
+    roi = roifile.ImagejRoi.frompoints(trace)
+    roi.roitype = roifile.ROI_TYPE.TRACED
+    roi.tofile(tmp_path / "traced.roi")
+    lines = ["cell,x,y"] + [f"1,{x},{y}" for x, y in trace]
+    (tmp_path / "traced.csv").write_text("\n".join(lines) + "\n")
+    label_q = shapes.outlines_from_labels(mask.astype(np.int32)).measure()[0][0]
+    for name in ("traced.roi", "traced.csv"):
+        (q,) = shapes.load_outlines(tmp_path / name).measure()[0]
+        assert q == pytest.approx(3.7224194, rel=0.01)
+        assert q == pytest.approx(label_q, abs=1e-9)  # the same outline as the label image
+    # tolerance 0 measures the trace as given, staircase and all
+    (q,) = shapes.load_outlines(tmp_path / "traced.roi", tolerance=0).measure()[0]
+    assert q > 4.5
+
+
+def test_isolate_tests_match_scipy_on_isolate_means(tmp_path, capsys):
+    from vertexmix.experiment.isolates import isolate_statistics
+
+    rng = np.random.default_rng(11)
+    means = {0: rng.normal(4.08, 0.06, 7), 1: rng.normal(4.38, 0.14, 6)}
+    q, t, iso = [], [], []
+    for b, ms in means.items():
+        for k, m in enumerate(ms):
+            n = int(rng.integers(20, 60))
+            q.append(rng.normal(m, 0.3, n))
+            t += [b] * n
+            iso += [f"mouse{k}"] * n  # the same names for both types: still 13 isolates
+    q = np.concatenate(q)
+    s = isolate_statistics(q, np.array(t), iso)
+    iso_means = {b: np.array([r["mean"] for r in s.isolates if r["type"] == b]) for b in (0, 1)}
+    assert s.n == {0: 7, 1: 6}
+    for equal_var, got in ((False, s.welch), (True, s.student)):
+        ref = stats.ttest_ind(iso_means[0], iso_means[1], equal_var=equal_var)
+        assert got[0] == pytest.approx(ref.statistic, rel=1e-12)
+        assert got[1] == pytest.approx(ref.pvalue, rel=1e-12)
+    assert s.student[2] == 11 and s.sd[1] == pytest.approx(iso_means[1].std(ddof=1))
+    per_cell = shapes.statistics(q, np.array(t))
+    assert per_cell.p < s.welch[1]  # cells as samples: far smaller p (pseudo-replication)
+    # the command line: several files per type, each its own isolate
+    files = []
+    for b in (0, 1):
+        for k in range(3):
+            lines = ["cell,x,y"]
+            for c in range(8):
+                poly = regular(6 if b == 0 else 5, 20, (0, 0), phase=rng.random())
+                poly *= 1 + 0.05 * rng.normal(size=(len(poly), 1))
+                lines += [f"{c},{x},{y}" for x, y in poly]
+            files.append(tmp_path / f"t{b}_{k}.csv")
+            files[-1].write_text("\n".join(lines) + "\n")
+    assert main(["experiment", "shapes", *map(str, files), "--types", *"000111", "--out",
+                 str(tmp_path / "o")]) == 0
+    text = capsys.readouterr().out
+    assert "between isolates: Welch p =" in text and "Student p =" in text
+    summ = json.loads((tmp_path / "o" / "summary.json").read_text())
+    pi = summ["shape_index"]["per_isolate"]
+    assert pi["n_isolates"] == {"0": 3, "1": 3} and len(pi["isolates"]) == 6
+    ref = stats.ttest_ind([r["mean"] for r in pi["isolates"][:3]],
+                          [r["mean"] for r in pi["isolates"][3:]], equal_var=True)
+    assert pi["student"]["p"] == pytest.approx(ref.pvalue, rel=1e-9)

@@ -97,9 +97,15 @@ class Classification:
 
 
 def _otsu(v: np.ndarray) -> float:
+    """Otsu's threshold of ``v`` (256 bins), placed midway between the two classes it
+    splits: scikit-image returns the centre of the last bin of the lower class, which
+    would give the values in the upper half of that bin to the upper class."""
     from skimage.filters import threshold_otsu
 
-    return float(threshold_otsu(v, nbins=256))
+    t = float(threshold_otsu(v, nbins=256))
+    edge = t + 0.5 * float(np.ptp(v)) / 256
+    lo, hi = v[v <= edge], v[v > edge]
+    return 0.5 * (float(lo.max()) + float(hi.min())) if lo.size and hi.size else t
 
 
 def _gmm(v: np.ndarray, t0: float, iters: int = 200):

@@ -124,7 +124,8 @@ def _clean(poly: np.ndarray, tolerance: float = 0.0) -> np.ndarray | None:
     q = np.asarray(poly, dtype=np.float64)
     if q.shape[0] > 1 and np.allclose(q[0], q[-1]):
         q = q[:-1]
-    q = simplify(untrace(q), tolerance)
+    if tolerance > 0:
+        q = simplify(untrace(q), tolerance)
     if q.shape[0] < 3 or area_perimeter(q)[0] <= 0:
         return None
     return q
