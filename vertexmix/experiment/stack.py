@@ -80,10 +80,25 @@ def open_tiff(path: Path, what: str = "image"):
         problem = (f"the file is truncated: its {series.nbytes} bytes of image data end at "
                    f"byte {series.dataoffset + series.nbytes}, the file has "
                    f"{path.stat().st_size}")
+    if problem is None:
+        problem = _missing_planes(tif, shape, series.axes)
     if problem:
         tif.close()
         raise ConfigError(f"{path}: {problem}")
     return tif, series
+
+
+def _missing_planes(tif, shape: tuple[int, ...], axes: str) -> str | None:
+    """A truncated ImageJ file shows fewer planes than its description announces."""
+    ij = tif.imagej_metadata if getattr(tif, "is_imagej", False) else None
+    if not ij:
+        return None
+    planes = int(np.prod(shape[:-3] if axes.upper().endswith("S") else shape[:-2]))
+    expected = int(ij.get("images", planes) or planes)
+    if planes < expected:
+        return (f"the file is truncated: its ImageJ description announces {expected} "
+                f"images, the file holds {planes}")
+    return None
 
 
 class TiffStack:
