@@ -44,14 +44,13 @@ def register(subparsers) -> None:
                               formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = p.add_subparsers(dest="experiment_command", metavar="WHAT", required=True)
 
-    def common(q, analysis=True):
+    def common(q, analysis=True, pixel_help="µm per pixel (lengths then in µm; default: "
+               "from the image's OME or ImageJ metadata, else px)"):
         q.add_argument("--out", required=True, type=Path, metavar="DIR",
                        help="output folder (created; nothing is written there unless every "
                             "input is valid)")
         q.add_argument("--pixel-size", type=_positive("--pixel-size"), default=None,
-                       metavar="UM", help="µm per pixel (lengths then in µm; default: from "
-                       "the image's OME or ImageJ metadata, else px)" if analysis else
-                       "µm per pixel, stored in the TIFF's ImageJ metadata")
+                       metavar="UM", help=pixel_help)
         if analysis:
             q.add_argument("--names", nargs=2, default=None, metavar=("T0", "T1"),
                            help="names of types 0 and 1 in figures and text (default: the "
@@ -159,7 +158,7 @@ def register(subparsers) -> None:
                         "isolate; a CSV's isolate column wins)")
     q.add_argument("--tolerance", type=_nonneg("--tolerance"), default=1.0, metavar="PX",
                    help="outline simplification, px (Douglas-Peucker; default 1; 0: none)")
-    common(q)
+    common(q, pixel_help="µm per pixel (perimeters in µm, areas in µm^2; default px)")
     q.set_defaults(func=_run("experiment_shapes", "run_shapes"))
 
     q = sub.add_parser("synthetic", help="render a random tissue as a two-channel stack",
@@ -178,7 +177,7 @@ def register(subparsers) -> None:
                    help="hours per frame, stored in the TIFF's ImageJ metadata")
     q.add_argument("--seed", type=_count("--seed"), default=0, metavar="S",
                    help="random seed (default 0)")
-    common(q, analysis=False)
+    common(q, analysis=False, pixel_help="µm per pixel, stored in the TIFF's ImageJ metadata")
     q.set_defaults(func=_run("experiment_shapes", "run_synthetic"))
 
 

@@ -3,14 +3,21 @@
 
 The pipeline, one module per step:
 
-* :mod:`.nuclei`     two-channel TIFF stacks -> nuclei (centroid, area, type-channel intensity);
-* :mod:`.classify`   type-channel intensities -> two cell types, with a confidence;
-* :mod:`.tables`     CSV tables ``frame,x,y,type[,id]`` in and out (CellProfiler users start here);
+* :mod:`.stack`      TIFF stacks read one plane at a time, checked (axes, size, truncation);
+* :mod:`.metadata`   pixel size and frame interval from OME and ImageJ metadata;
+* :mod:`.nuclei`     frames -> nuclei (centroid, area, type-channel intensity), segmented
+  or measured from a given label image;
+* :mod:`.labels`     label images of other tools (TIFF, cellpose ``_seg.npy``) and our own;
+* :mod:`.classify`   type-channel intensities -> two cell types, with a confidence and the
+  two-population rule;
+* :mod:`.tables`     CSV tables ``frame,x,y,type[,id]`` in and out, any two type labels;
+* :mod:`.layouts`    the header layouts of CellProfiler and TrackMate exports;
 * :mod:`.neighbors`  Voronoi neighbours of the nuclei of a frame within the field of view;
 * :mod:`.observables` per-type DP(t), number ratio(t), g(r) -- through
   :mod:`vertexmix.analysis`, the same code as for simulations;
 * :mod:`.shapes`     shape index ``P/sqrt(A)`` of cell outlines, per-type statistics and
-  Welch's t-test;
+  Welch's t-test between cells;
+* :mod:`.isolates`   the same compared between isolates (Welch's and Student's t-tests);
 * :mod:`.synthetic`  two-channel fluorescence images rendered from a tissue or a typed point set;
 * :mod:`.plots`      Fig. 6b-e-like figures.
 

@@ -4,8 +4,8 @@ Outlines come from
 
 * a CSV of outline vertices, one row per vertex, in order around each cell:
   ``cell,x,y[,type][,isolate]`` (``cell`` any label; rows of one cell consecutive or not,
-  their order in the file is the order around the cell; ``isolate`` names the isolate or
-  field of each cell, see :mod:`.isolates`);
+  their order in the file is the order around the cell; ``isolate`` (or ``field``) names
+  the isolate or field of view of each cell, see :mod:`.isolates`);
 * an ImageJ/Fiji ROI set (``.zip`` or a single ``.roi``; the paper's polygon-tool
   outlines, the wand tool's traced outlines, cellpose's ROI export), read with roifile;
   ROIs that are not areas (lines, points) are skipped;
@@ -152,6 +152,8 @@ def read_outlines_csv(path: str | Path, cell_type: int | None = None,
                           "tables need cell, x, y")
     ic, ix, iy = (header.index(names[k]) for k in ("cell", "x", "y"))
     it = header.index(names["type"]) if names["type"] in header else None
+    if names["isolate"] not in header and "field" in header:
+        names["isolate"] = "field"  # a field of view stands for its isolate
     ii = header.index(names["isolate"]) if names["isolate"] in header else None
     cells: dict[str, list[tuple[float, float]]] = {}
     ctype: dict[str, int] = {}
