@@ -1,5 +1,6 @@
 """Sweeps: validation, local and Dask execution, interruption and rerun, aggregation."""
 
+import importlib
 import json
 import os
 import signal
@@ -291,3 +292,39 @@ def test_a_sweep_killed_alone_takes_its_workers_with_it(tmp_path, reference):
     assert len(manifest["todo"]) == 8 - done_before
     assert sweep.status_counts(manifest) == {"done": 8}
     assert physics(out) == reference
+
+
+def test_a_killed_worker_is_an_interruption_not_a_failure(tmp_path, reference, monkeypatch):
+    """SIGKILL of one local worker mid-run: its runs are resubmitted and end done; when
+    workers keep dying the runs stay interrupted (retried by a plain rerun), never failed."""
+    import threading
+
+    from vertexmix.claim import read_owner
+
+    ex = importlib.import_module("vertexmix.sweep.execute")
+    out = tmp_path / "out"
+    spec = sweep.load(sweep_file(tmp_path))
+
+    def kill_a_worker():
+        deadline = time.time() + 120
+        while time.time() < deadline:
+            for lock in out.glob("runs/*/.vertexmix.lock"):
+                owner = read_owner(lock.parent)
+                if owner and owner["pid"] != os.getpid():
+                    os.kill(owner["pid"], signal.SIGKILL)
+                    return
+            time.sleep(0.01)
+
+    killer = threading.Thread(target=kill_a_worker)
+    killer.start()
+    manifest = sweep.execute(spec, out, workers=2)
+    killer.join()
+    assert sweep.status_counts(manifest) == {"done": 8}
+    assert physics(out) == reference
+
+    monkeypatch.setattr(ex, "MAX_POOL_RESTARTS", -1)  # every pool broke: none is left
+    todo = spec.runs()[:2]
+    manifest = {"runs": {s.run_id: {"status": "running"} for s in todo}}
+    ex._run_local(todo, tmp_path / "other", manifest, 1, None)
+    assert [e["status"] for e in manifest["runs"].values()] == ["interrupted"] * 2
+    assert "died repeatedly" in manifest["runs"][todo[0].run_id]["error"]

@@ -88,7 +88,7 @@ def _resumable(folder: Path, spec: RunSpec) -> bool:
 
 def run_one(spec: RunSpec, root: str) -> dict:
     """Run (or resume) one sweep run and write its ``result.json``; returns the result."""
-    from ..runner import TRAJECTORY, run_folder
+    from ..runner import run_folder
 
     folder = Path(root) / "runs" / spec.run_id
     sim = None
@@ -99,6 +99,13 @@ def run_one(spec: RunSpec, root: str) -> dict:
             sim = None  # an unreadable leftover: start again
     if sim is None:
         sim = run_folder(spec.config, folder, overwrite=True)
+    return write_result(spec, folder, sim)
+
+
+def write_result(spec: RunSpec, folder: Path, sim) -> dict:
+    """Write the ``result.json`` (and analysis) of the finished run ``sim`` of ``spec``."""
+    from ..runner import TRAJECTORY
+
     result = {"run_id": spec.run_id, "replica": spec.replica, "seed": spec.config["run"]["seed"],
               "point": spec.point, "summary": sim.summary()}
     if "demixing" in spec.analyses:
@@ -210,9 +217,13 @@ def _finish(manifest: dict, spec: RunSpec, error: BaseException | None, seconds:
 
 def execute(sweep: Sweep, out: str | Path, *, scheduler: str | None = None,
             workers: int | None = None, retry_failed: bool = False, dry_run: bool = False,
-            progress: bool = False) -> dict:
-    """Run every run of ``sweep`` that is not done into ``out``; returns the manifest."""
+            progress: bool = False, backend: str = "cpu") -> dict:
+    """Run every run of ``sweep`` that is not done into ``out``; returns the manifest.
+    ``backend="gpu"`` runs them in GPU batches (:mod:`vertexmix.gpu.sweep`)."""
     out = Path(out)
+    if backend not in ("cpu", "gpu") or (backend == "gpu" and scheduler):
+        raise ConfigError(f"--backend: expected cpu or gpu (gpu without --scheduler), got "
+                          f"{backend!r}")
     runs = sweep.runs()
     if dry_run:
         manifest = _prepare_manifest(sweep, out, runs) if _manifest_path(out).exists() else {
@@ -226,7 +237,9 @@ def execute(sweep: Sweep, out: str | Path, *, scheduler: str | None = None,
         todo = [s for s in runs if s.run_id in set(manifest["todo"])]
         if todo:
             bar = _Progress(len(runs), status_counts(manifest).get("done", 0), progress)
-            if scheduler:
+            if backend == "gpu":
+                _run_gpu(todo, out, manifest, bar)
+            elif scheduler:
                 _run_dask(todo, out, manifest, scheduler, bar)
             else:
                 _run_local(todo, out, manifest, workers or os.cpu_count() or 1, bar)
@@ -269,8 +282,20 @@ def _run_local(todo: list[RunSpec], out: Path, manifest: dict, workers: int, bar
                 bar.show(manifest)
         pending = broken
     for spec in pending:  # not deterministic: it stays interrupted, for the next rerun
-        _finish(manifest, spec, RuntimeError("its worker process died repeatedly"), 0.0)
+        _finish(manifest, spec, BrokenProcessPool("its worker process died repeatedly"), 0.0)
     _save(out, manifest)
+
+
+def _run_gpu(todo: list[RunSpec], out: Path, manifest: dict, bar) -> None:
+    from ..gpu.sweep import run_specs
+
+    for s in todo:
+        manifest["runs"][s.run_id]["status"] = "running"
+    _save(out, manifest)
+    for spec, error, seconds in run_specs(todo, out):
+        _finish(manifest, spec, error, seconds)
+        _save(out, manifest)
+        bar.show(manifest)
 
 
 def _run_dask(todo: list[RunSpec], out: Path, manifest: dict, scheduler: str, bar) -> None:
