@@ -17,7 +17,8 @@ What it does, in order, a few minutes on one H100:
    GPU and CPU ensemble means agree when |z| = |m_gpu - m_cpu| / sqrt(se_gpu^2 + se_cpu^2)
    < 3.
 4. Replica-steps per second for B = 1, 64, 256, 1024, 4096 at N = 100, 400, 1600
-   (:func:`vertexmix.benchmark.measure_gpu`).
+   (:func:`vertexmix.benchmark.measure_gpu`), and at N = 400, B = 1024 with 128, 256 and
+   512 threads per block (the default is 224), for tuning.
 
 ``--smoke`` runs every part at tiny sizes (under the simulator: minutes on a CPU) to check
 the script itself; its numbers mean nothing.
@@ -40,10 +41,11 @@ from numba import cuda
 
 FULL = {"cells": 400, "replicas": 64, "steps": 50_000, "every": 500,
         "sizes": (100, 400, 1600), "batches": (1, 64, 256, 1024, 4096), "relax": 200,
-        "block_seconds": 1.0, "copy_words": 2 ** 27, "fma_loops": 65_536}
+        "block_seconds": 1.0, "copy_words": 2 ** 27, "fma_loops": 65_536,
+        "threads": (400, 1024, (128, 256, 512))}
 SMOKE = {"cells": 16, "replicas": 3, "steps": 24, "every": 6, "sizes": (16,),
          "batches": (1, 2), "relax": 2, "block_seconds": 0.0, "copy_words": 2 ** 10,
-         "fma_loops": 4}
+         "fma_loops": 4, "threads": (16, 2, (8, 32))}
 S0 = (3.85, 3.95)
 KAT = ([0] * 6, [0xFFFFFFFF] * 6,
        [0x243F6A88, 0x85A308D3, 0x13198A2E, 0x03707344, 0xA4093822, 0x299F31D0])
@@ -51,7 +53,7 @@ KAT_ANSWERS = [[0x6627E8D5, 0xE169C58D, 0xBC57AC4C, 0x9B00DBD8],
                [0x408F276D, 0x41C83B0E, 0xA20BC7C6, 0x6D5451FD],
                [0xD16CFE09, 0x94FDCCEB, 0x5001E420, 0x24126EA1]]
 ALLOWED = {"numba", "numba_cuda", "numpy", "scipy", "h5py", "vertexmix", "llvmlite", "cuda",
-           "packaging", "yaml", "charset_normalizer"}  # the last ones come with numba-cuda
+           "packaging", "yaml", "charset_normalizer", "cython_runtime"}  # with numba-cuda, h5py
 
 
 # ---------------------------------------------------------------- the card
@@ -214,17 +216,19 @@ def agreement(p: dict, workers: int) -> dict:
 def throughput(p: dict) -> list[dict]:
     from vertexmix.benchmark import measure_gpu
 
+    n_tune, b_tune, threads = p["threads"]
+    cases = [(n, b, None) for n in p["sizes"] for b in p["batches"]]
+    cases += [(n_tune, b_tune, t) for t in threads]
     rows = []
-    for n in p["sizes"]:
-        for b in p["batches"]:
-            try:
-                rows.append(measure_gpu(n, b, steps=3 if p is SMOKE else None,
-                                        repeats=1 if p is SMOKE else 3, relax=p["relax"],
-                                        block_seconds=p["block_seconds"]))
-            except Exception as exc:  # noqa: BLE001 - one size's failure is recorded
-                rows.append({"n_cells": n, "replicas": b, "error": f"{type(exc).__name__}: "
-                                                                   f"{exc}"})
-            print(json.dumps(rows[-1], default=float), file=sys.stderr, flush=True)
+    for n, b, t in cases:
+        try:
+            rows.append(measure_gpu(n, b, steps=3 if p is SMOKE else None,
+                                    repeats=1 if p is SMOKE else 3, relax=p["relax"],
+                                    block_seconds=p["block_seconds"], threads=t))
+        except Exception as exc:  # noqa: BLE001 - one size's failure is recorded
+            rows.append({"n_cells": n, "replicas": b, "threads_per_block": t,
+                         "error": f"{type(exc).__name__}: {exc}"})
+        print(json.dumps(rows[-1], default=float), file=sys.stderr, flush=True)
     return rows
 
 
