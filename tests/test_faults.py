@@ -152,8 +152,10 @@ def test_a_run_killed_at_any_step_resumes_into_the_same_file(tmp_path, whole, mo
     out = tmp_path / "r"
     crashed_run(out, kill_at, monkeypatch)
     assert read_checkpoint(out / "checkpoint.h5")[0].step == 300 * (kill_at // 300)
+    (out / ".checkpoint.h5.abc123.tmp").write_bytes(b"half a checkpoint")  # killed writing it
     run_folder(None, out, resume=True)
     assert_same_frames(whole / "trajectory.h5", out / "trajectory.h5")
+    assert sorted(p.name for p in out.iterdir()) == sorted(p.name for p in whole.iterdir())
 
 
 def test_a_run_without_its_checkpoint_starts_again_from_its_config(tmp_path, whole,

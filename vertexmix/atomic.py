@@ -71,6 +71,17 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
         raise
 
 
+def remove_leftovers(folder: str | os.PathLike) -> list[Path]:
+    """Remove the temporary files (``.NAME.XXXX.tmp``) that writers killed in the middle of
+    an atomic write left in ``folder``; only for a folder this process has claimed."""
+    removed = []
+    for tmp in Path(folder).glob(".*.tmp"):
+        with contextlib.suppress(FileNotFoundError, IsADirectoryError):
+            tmp.unlink()
+            removed.append(tmp)
+    return removed
+
+
 def write_text(path: str | os.PathLike, text: str) -> None:
     """Write a text file atomically."""
     with atomic_path(path) as tmp:

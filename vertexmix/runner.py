@@ -30,7 +30,7 @@ import os
 from pathlib import Path
 
 from . import config as cfgmod
-from .atomic import write_json, write_text
+from .atomic import remove_leftovers, write_json, write_text
 from .build import check_cells
 from .claim import claim
 from .errors import ConfigError, TrajectoryError
@@ -199,6 +199,7 @@ def run_folder(cfg: dict | None, out: str | Path, *, resume: bool = False,
         check_output_size(cfg, out, steps)
         sim = _fresh(cfg)  # builds and checks everything before the folder is touched
     with claim(out):
+        remove_leftovers(out)  # of writes killed half-way (a kill during a checkpoint)
         restored = _restore(out, steps, note or (lambda text: None)) if resume else None
         if restored is not None:
             sim, cfg, writer = restored
