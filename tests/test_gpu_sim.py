@@ -139,7 +139,27 @@ def simulate() -> dict:
         res["gpu_error"] = str(exc)
     res["active_after_error"] = batch.active.tolist()
     res["batch"] = _killed_and_resumed()
+    res["sweep"] = _sweep_on_gpu()
     return res
+
+
+def _sweep_on_gpu() -> dict:
+    """A 2 x 2 sweep with --backend gpu: result files, collect, nothing left on a rerun."""
+    import tempfile
+
+    from vertexmix import sweep
+
+    raw = {"base": {"tissue": {"cells": N_CELLS},
+                    "run": {"steps": 20, "write_every": 2, "checkpoint_every": 10}},
+           "grid": {"model.delta": [0.0, 0.4]}, "sweep": {"replicas": 2,
+                                                          "analyses": ["demixing"]}}
+    out = Path(tempfile.mkdtemp())
+    counts = sweep.status_counts(sweep.execute(sweep.parse(raw), out, backend="gpu"))
+    collected = sweep.collect(out)
+    again = sweep.execute(sweep.parse(raw), out, backend="gpu")["todo"]
+    return {"counts": counts, "runs": len(collected["runs"]),
+            "points": len(collected["points"]), "todo_again": again,
+            "batches": len(list((out / "gpu").iterdir()))}
 
 
 def _killed_and_resumed() -> dict:
@@ -252,6 +272,13 @@ def test_batch_folders_resume_as_if_never_killed(sim):
     assert r["same"] == [True, True]
     assert r["final_steps"] == [6, 6]
     assert {"config.toml", "checkpoint.h5", "trajectory.h5", "summary.json"} <= set(r["files"])
+
+
+def test_sweep_backend_gpu(sim):
+    r = sim["sweep"]
+    assert r["counts"] == {"done": 4}
+    assert (r["runs"], r["points"], r["batches"]) == (4, 2, 1)  # one batch: equal N, periods
+    assert r["todo_again"] == []
 
 
 def test_cpu_path_imports_no_gpu_code():

@@ -25,6 +25,9 @@ def register(sub) -> None:
     p.add_argument("--workers", type=argtype(whole_number, "--workers", lo=1, hi=4096),
                    metavar="N",
                    help="local worker processes (default: the number of cores)")
+    p.add_argument("--backend", choices=("cpu", "gpu"), default="cpu",
+                   help="cpu: one run per worker process (default); gpu: the runs in "
+                        "batches of equal N on the GPU (needs numba-cuda)")
     p.add_argument("--retry-failed", action="store_true", help="redo runs that failed")
     p.add_argument("--dry-run", action="store_true", help="list what would run, run nothing")
     p.add_argument("--plot", action="store_true",
@@ -64,7 +67,8 @@ def main(args) -> int:
     spec = sweep.load(args.target)
     manifest = sweep.execute(spec, args.out, scheduler=args.scheduler, workers=args.workers,
                              retry_failed=args.retry_failed, dry_run=args.dry_run,
-                             progress=not args.json and sys.stderr.isatty())
+                             progress=not args.json and sys.stderr.isatty(),
+                             backend=args.backend)
     if args.dry_run:
         _emit({"would_run": manifest["todo"], "n": len(manifest["todo"])}, args.json)
         return 0
