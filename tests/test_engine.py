@@ -192,3 +192,18 @@ def test_brownian_parameters_are_validated():
         vm.VertexModel(ka=-1.0)
     with pytest.raises(vm.ConfigError, match="s0"):
         vm.VertexModel(s0=("x", 3.8))
+
+
+@pytest.mark.parametrize("ka,dt,temperature,l_c,cause", [
+    (100.0, 0.05, 0.01, 0.04, "dt is too large"),   # mu Ka dt = 5
+    (1.0, 0.01, 2.0, 0.04, "lower T"),              # thermal step 0.2 against l_c = 0.04
+    (1.0, 0.001, 0.01, 0.04, "lower T"),            # none beyond 1: the largest is named
+    (1.0, 0.001, 0.001, 0.5, "l_c is too long"),
+])
+def test_the_instability_cause_is_the_largest_ratio(ka, dt, temperature, l_c, cause):
+    from vertexmix.simulation import instability_cause
+
+    text = instability_cause(vm.VertexModel(ka=ka),
+                             vm.Brownian(dt=dt, temperature=temperature, l_c=l_c))
+    assert cause in text and f"dt = {dt:g}" in text and f"T = {temperature:g}" in text
+    assert f"l_c = {l_c:g}" in text and f"Ka = {ka:g}" in text
