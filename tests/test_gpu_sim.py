@@ -293,16 +293,25 @@ def test_cpu_path_imports_no_gpu_code():
     assert proc.returncode == 0, proc.stderr[-2000:]
 
 
-def test_gpu_benchmark_without_a_gpu_is_one_clear_error():
+@pytest.mark.parametrize("command", [
+    ["benchmark", "--backend", "gpu", "--replicas", "4"],
+    ["sweep", "SWEEP", "--out", "OUT", "--backend", "gpu"],
+])
+def test_backend_gpu_without_a_gpu_is_one_clear_error(tmp_path, command):
+    sweep_file = tmp_path / "s.toml"
+    sweep_file.write_text('[base]\ntissue = { cells = 16 }\nrun = { steps = 10 }\n'
+                          '[grid]\n"model.delta" = [0.0, 0.2]\n')
+    args = [str(sweep_file) if a == "SWEEP" else str(tmp_path / "out") if a == "OUT" else a
+            for a in command]
     env = {k: v for k, v in os.environ.items() if k != "NUMBA_ENABLE_CUDASIM"}
-    proc = subprocess.run([sys.executable, "-m", "vertexmix.cli", "benchmark", "--backend",
-                           "gpu", "--replicas", "4"], capture_output=True, text=True,
-                          timeout=300, env=env)
+    proc = subprocess.run([sys.executable, "-m", "vertexmix.cli", *args], capture_output=True,
+                          text=True, timeout=300, env=env)
     if proc.returncode == 0:
         pytest.skip("this machine has a CUDA GPU")
     assert proc.returncode == 2
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("vertexmix: error: --backend gpu"), lines
+    assert not (tmp_path / "out" / "runs").exists()  # no run folder was touched
 
 
 if __name__ == "__main__":

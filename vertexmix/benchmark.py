@@ -66,19 +66,11 @@ def measure(n_cells: int, steps: int | None = None, *, seed: int = 1, repeats: i
 def gpu_device() -> str:
     """The GPU that ``--backend gpu`` would use, or a ConfigError saying why there is none."""
     try:
-        from numba import cuda
-
-        from .gpu.kernels import SIMULATED
+        from .gpu.batch import device_name
     except ImportError as exc:
         raise ConfigError(f"--backend gpu needs numba-cuda (pip install 'vertexmix[gpu]'): "
                           f"{exc}") from None
-    if SIMULATED:
-        return "numba-cuda simulator (NUMBA_ENABLE_CUDASIM=1, CPU)"
-    if not cuda.is_available():
-        raise ConfigError("--backend gpu: no CUDA GPU is visible on this machine "
-                          "(numba-cuda finds no driver or device)")
-    name = cuda.get_current_device().name
-    return name.decode() if isinstance(name, bytes) else str(name)
+    return device_name()
 
 
 def measure_gpu(n_cells: int, replicas: int, steps: int | None = None, *, seed: int = 1,

@@ -24,6 +24,9 @@ def register(sub) -> None:
                    help="local worker processes for the sweeps (default: the number of cores)")
     p.add_argument("--scheduler", metavar="ADDRESS",
                    help="Dask scheduler address for the sweeps, e.g. tcp://10.0.0.5:8786")
+    p.add_argument("--backend", choices=("cpu", "gpu"), default="cpu",
+                   help="cpu: the sweeps' runs in worker processes (default); gpu: in "
+                        "batches on the GPU (needs numba-cuda)")
     add_json_flag(p)
     p.set_defaults(func=main)
 
@@ -51,7 +54,7 @@ def main(args) -> int:
     except KeyError as exc:
         raise ConfigError(f"reproduce: unknown {exc.args[0]}") from None
     verdict = studies.run_study(study, args.scale, args.out, workers=args.workers,
-                                scheduler=args.scheduler)
+                                scheduler=args.scheduler, backend=args.backend)
     if args.json:
         print(json.dumps(verdict, default=float))
     else:

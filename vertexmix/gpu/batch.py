@@ -27,6 +27,17 @@ STATIC_SHARED_LIMIT = 48 * 1024
 """Bytes of shared memory a block gets without opting in to more."""
 
 
+def device_name() -> str:
+    """The GPU the kernel runs on (or the simulator); a ConfigError when there is none."""
+    if K.SIMULATED:
+        return "numba-cuda simulator (NUMBA_ENABLE_CUDASIM=1, CPU)"
+    if not cuda.is_available():
+        raise ConfigError("--backend gpu: no CUDA GPU is visible on this machine "
+                          "(numba-cuda finds no driver or device)")
+    name = cuda.get_current_device().name
+    return name.decode() if isinstance(name, bytes) else str(name)
+
+
 def default_threads(n_vertices: int) -> int:
     """Threads per block: about four vertices per thread, a multiple of 32, at most 1024."""
     want = -(-n_vertices // 4)
@@ -56,6 +67,7 @@ class Batch:
     def __init__(self, tissues: Sequence[Tissue], models: Sequence[VertexModel],
                  integrators: Sequence[Brownian], keys: Sequence[int], *, step: int = 0,
                  t1_counts: Sequence[int] | None = None, threads: int | None = None) -> None:
+        device_name()  # a clear error before any device call where there is no GPU
         b = len(tissues)
         if b == 0 or not (len(models) == len(integrators) == len(keys) == b):
             raise ConfigError(f"batch: expected as many models, integrators and keys as "

@@ -17,6 +17,7 @@ from pathlib import Path
 
 from ..errors import SimulationError
 from ..sweep.spec import RunSpec
+from .batch import device_name
 from .runner import SHARED_KEYS, run_batch
 
 MAX_REPLICAS = 4096
@@ -39,6 +40,7 @@ def run_specs(specs: list[RunSpec], out: Path
     per run as its batch ends (``error`` None for a done run, its ``result.json`` written)."""
     from ..sweep.execute import write_result
 
+    device_name()  # no GPU: one clear error before any run folder is touched
     for group in batches(specs):
         digest = hashlib.sha1("\n".join(s.run_id for s in group).encode()).hexdigest()[:12]
         checkpoint = out / "gpu" / f"{digest}.h5"

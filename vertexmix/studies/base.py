@@ -217,6 +217,7 @@ class Context:
     root: Path
     workers: int | None = None
     scheduler: str | None = None
+    backend: str = "cpu"
     files: list[str] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
 
@@ -250,7 +251,8 @@ class Context:
                          "sweep": {"replicas": int(replicas), "seed": int(seed),
                                    "analyses": list(analyses)}})
         folder = self.root / "sweeps" / f"{name}-{self.scale}"
-        manifest = sw.execute(spec, folder, workers=self.workers, scheduler=self.scheduler)
+        manifest = sw.execute(spec, folder, workers=self.workers, scheduler=self.scheduler,
+                              backend=self.backend)
         failed = [rid for rid, e in manifest["runs"].items() if e["status"] == "failed"]
         if failed:
             self.notes.append(f"sweep {folder.name}: {len(failed)} run(s) failed, e.g. "
@@ -500,10 +502,12 @@ def shrunk(params: dict, paper: dict) -> list[str]:
 
 
 def run_study(study: Study, scale: str = "quick", out: str | Path = "reproduce", *,
-              workers: int | None = None, scheduler: str | None = None) -> dict:
-    """Run ``study`` at ``scale`` into ``out`` (module doc); returns the verdict dict."""
+              workers: int | None = None, scheduler: str | None = None,
+              backend: str = "cpu") -> dict:
+    """Run ``study`` at ``scale`` into ``out`` (module doc); returns the verdict dict.
+    ``backend="gpu"``: its sweeps run in GPU batches (vertexmix.gpu)."""
     params = study.params(scale)
-    ctx = Context(study, scale, params, Path(out), workers, scheduler)
+    ctx = Context(study, scale, params, Path(out), workers, scheduler, backend)
     ctx.out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     checks = study.compute(ctx)
