@@ -27,14 +27,14 @@ when all three hold (:data:`RULE`):
 * ``min_weight >= 0.05``: the smaller component holds at least 5 % of the nuclei.
 
 Calibration (200 seeded samples each, log intensities): unimodal samples (normal, gamma,
-Student-t with 3 degrees of freedom, shifted exponential, n = 20 to 3000) pass it in at
-most 6 % of the cases (1 % or less for n >= 50; flat, uniform distributions up to 22 % at
-n = 200); two log-normal components ``5 sd`` apart pass in >= 90 % of the samples for
-n >= 50, ``4 sd`` apart in 100 % for n >= 200. The former rule ``D > 2`` is passed by
-60 % of normal samples of 50 nuclei. A one-type synthetic field (400 nuclei) gives
-``D = 0.2 to 2.0`` and ``delta_bic < -10``: not bimodal. :func:`classify_types` warns
-(:class:`UnimodalWarning`, with the three numbers) whenever the rule fails with an
-automatic threshold; a user threshold is taken as given.
+Student-t with 3 degrees of freedom, shifted exponential, offset log-normal, n = 20 to
+3000) pass it in at most 6 % of the cases (n = 20), 1.5 % for n >= 50 (flat, uniform
+distributions up to 22 % at n = 200); two log-normal components ``5 sd`` apart pass in
+>= 90 % of the samples for n >= 50, ``4 sd`` apart in 100 % for n >= 200. The former
+rule ``D > 2`` is passed by 60 % of normal samples of 50 nuclei. One-type synthetic
+fields (400 nuclei, three seeds) give ``D = 0.2 to 1.8`` and ``delta_bic < -10``: not
+bimodal. :func:`classify_types` warns (:class:`UnimodalWarning`, with the three numbers)
+whenever the rule fails with an automatic threshold; a user threshold is taken as given.
 """
 
 from __future__ import annotations
