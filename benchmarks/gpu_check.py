@@ -213,13 +213,14 @@ def agreement(p: dict, workers: int) -> dict:
 
 
 # ---------------------------------------------------------------- speed
-def throughput(p: dict) -> list[dict]:
+def throughput(p: dict, rows: list[dict], save) -> None:
+    """Append a row per case to ``rows`` and ``save()`` after each (a run cut short by a
+    time limit keeps what it measured)."""
     from vertexmix.benchmark import measure_gpu
 
     n_tune, b_tune, threads = p["threads"]
     cases = [(n, b, None) for n in p["sizes"] for b in p["batches"]]
     cases += [(n_tune, b_tune, t) for t in threads]
-    rows = []
     for n, b, t in cases:
         try:
             rows.append(measure_gpu(n, b, steps=3 if p is SMOKE else None,
@@ -229,7 +230,7 @@ def throughput(p: dict) -> list[dict]:
             rows.append({"n_cells": n, "replicas": b, "threads_per_block": t,
                          "error": f"{type(exc).__name__}: {exc}"})
         print(json.dumps(rows[-1], default=float), file=sys.stderr, flush=True)
-    return rows
+        save()
 
 
 def main(argv=None) -> int:
@@ -275,7 +276,8 @@ def main(argv=None) -> int:
             report["agreement_error"] = f"{type(exc).__name__}: {exc}"
         save()
     if "speed" not in args.skip:
-        report["throughput"] = throughput(p)
+        report["throughput"] = []
+        throughput(p, report["throughput"], save)
     save()
     print(f"wrote {out} in {report['seconds']:.0f} s", file=sys.stderr)
     return 0
