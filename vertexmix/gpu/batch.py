@@ -178,12 +178,12 @@ class Batch:
         if K.SIMULATED:
             self._shared_opted_in = True
             return
-        import numba
-
         try:
             from numba.cuda.cudadrv.driver import binding, driver
 
-            kernel = K.brownian_batch.compile(tuple(numba.typeof(a) for a in args))
+            # the overload the launch will use: the dispatcher's own argument typing
+            kernel = K.brownian_batch.compile(tuple(K.brownian_batch.typeof_pyval(a)
+                                                    for a in args))
             func = kernel._codelibrary.get_cufunc()
             limit = cuda.get_current_device().MAX_SHARED_MEMORY_PER_BLOCK_OPTIN
             if self.shared_bytes > limit:
