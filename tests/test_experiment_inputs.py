@@ -152,3 +152,14 @@ def test_one_type_field_warns_and_fails_the_rule(tmp_path, capsys):
     assert len(s["warnings"]) == 1 and "look like one population" in s["warnings"][0]
     warn = [ln for ln in cap.err.splitlines() if ln.startswith("vertexmix: warning:")]
     assert len(warn) == 1 and "one.tif frame 0" in warn[0] and "separation D =" in warn[0]
+
+
+def test_synthetic_json_and_calibration(tmp_path, capsys):
+    s = _json(capsys, ["experiment", "synthetic", "--cells", "20", "--out", str(tmp_path),
+                       "--json", "--pixel-size", "0.5", "--time-step", "0.25", "--seed", "3"])
+    assert s["command"] == "synthetic" and s["nuclei_per_frame"] >= 20
+    assert s["pixel_size_um"] == 0.5 and str(tmp_path / "synthetic.tif") in s["outputs"]
+    with TiffStack(tmp_path / "synthetic.tif") as st:
+        assert st.metadata.pixel_size == pytest.approx(0.5)
+        assert st.metadata.time_step == pytest.approx(0.25)
+        assert (st.n_frames, st.n_channels) == (1, 2)

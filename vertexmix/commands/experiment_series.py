@@ -71,8 +71,13 @@ def _names(args, labels=None) -> tuple[str, str]:
 
 
 def _headline(command: str, samples: dict, names, units) -> list[str]:
-    lines = [f"experiment {command}: types 0 = {names[0]}, 1 = {names[1]}; time in "
-             f"{units['time']} (x {units['time_step']:g}), lengths in {units['length']}"]
+    time = "time in frames" if units["time"] == "frame" else (
+        f"time in h ({units['time_step']:g} h per frame, from {units['time_step_from']})")
+    length = f"lengths in {units['length']}" if units["pixel_size_from"] == "none" or \
+        units["pixel_size_from"].endswith("table") else (
+        f"lengths in {units['length']} ({units['pixel_size']:g} per px, from "
+        f"{units['pixel_size_from']})")
+    lines = [f"experiment {command}: types 0 = {names[0]}, 1 = {names[1]}; {time}; {length}"]
     for name, res in samples.items():
         fr = res.frames
         lines.append(f"{name} ({res.source}): {len(fr)} frame(s), "
