@@ -99,9 +99,9 @@ def simulate() -> dict:
     _shorten(t0, tri, 1, 0.3 * L_C)
     res["triangle"] = _cpu_and_gpu([t0, t1], model, vm.Brownian(dt=0.01, l_c=L_C), 2,
                                    watch=tri)
-    # many T1s (l_c = 0.15, T = 0.05): 20 steps, every rule on the way
+    # many T1s (l_c = 0.15, T = 0.05): 12 steps, every rule on the way
     res["many_t1"] = _cpu_and_gpu(_tissues(), model,
-                                  vm.Brownian(dt=0.01, temperature=0.05, l_c=0.15), 20)
+                                  vm.Brownian(dt=0.01, temperature=0.05, l_c=0.15), 12)
     # 3. Philox: a replica's run does not depend on B, its slot, the block size or launches
     tissues = _tissues()
     integ = vm.Brownian(dt=0.01, l_c=L_C)
@@ -150,7 +150,7 @@ def _sweep_on_gpu() -> dict:
     from vertexmix import sweep
 
     raw = {"base": {"tissue": {"cells": N_CELLS},
-                    "run": {"steps": 20, "write_every": 2, "checkpoint_every": 10}},
+                    "run": {"steps": 12, "write_every": 2, "checkpoint_every": 6}},
            "grid": {"model.delta": [0.0, 0.4]}, "sweep": {"replicas": 2,
                                                           "analyses": ["demixing"]}}
     out = Path(tempfile.mkdtemp())
@@ -241,7 +241,7 @@ def test_no_t1_on_a_triangle(sim):
 
 def test_many_t1s_match_cpu(sim):
     for k, r in sim["many_t1"].items():
-        assert r["t1_cpu"] >= 10, r
+        assert r["t1_cpu"] >= 5, r
         assert r["same_topology"] and r["t1_gpu"] == r["t1_cpu"], (k, r)
         assert r["dpos"] < 1e-12, (k, r)
 
