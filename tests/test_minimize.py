@@ -160,3 +160,23 @@ def test_sorted_state_is_annealed_only_while_it_stays_sorted():
         Anneal(time=float("nan"))
     with pytest.raises(ConfigError, match="at most"):
         Anneal(time=1e30).n_steps(model)
+
+
+def test_energy_stall_is_reported_and_bounded():
+    # a fluid tissue with a held edge: the force decays as a power of the step (a flat,
+    # degenerate minimum) and reaches 1e-13 only after ~8e5 steps
+    from vertexmix.barriers import BARRIER_FIRE, edge_table
+
+    model = VertexModel.bidisperse(3.85, 0.1, ka=10.0)
+    t = assign_types(random_tissue(40, seed=3), "random", seed=3)
+    relaxed = minimize(anneal(t, model, seed=1).tissue, model).tissue
+    i, j = edge_table(relaxed).vertices[36]
+    strict = minimize(relaxed, model, BARRIER_FIRE.replace(stall_de=0.0), held_edge=(i, j),
+                      length=0.02)
+    assert not strict.converged and not strict.stalled and strict.steps == 100_000
+    r = minimize(relaxed, model, BARRIER_FIRE, held_edge=(i, j), length=0.02)
+    assert r.converged and r.stalled and r.steps == 100_000
+    assert 1e-13 < r.max_force < BARRIER_FIRE.stall_force
+    # the energy is within stall_de of the fully converged one (measured: 7.8e5 steps)
+    assert r.energy == pytest.approx(0.000440301506268163, abs=BARRIER_FIRE.stall_de)
+    assert strict.energy == pytest.approx(0.000440301506268163, abs=1e-8)

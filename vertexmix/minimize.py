@@ -13,6 +13,21 @@ molecular dynamics (unit vertex masses) with velocity mixing. One step, in order
 
 It stops when the largest vertex force ``max_i |F_i|`` is below ``tol`` (the paper uses
 1e-13, energy units per length) or after ``max_steps`` steps; ``converged`` says which.
+Three rules make that test mean what it says (docs/landscape.md has the measurements):
+
+* Rounding floor. Positions are doubles in a box of side ``L``, so no state has forces
+  much below ``(Ka max(A0) + Kp) ulp(L)``; ``tol`` is raised to :func:`force_floor`
+  (8 times that: 1.4e-12 at Ka = 100, N = 80) where it is higher, and ``tol`` of the
+  result says which was applied.
+* Flip-flops. In fluid tissues an edge can collapse, T1, and collapse back for ever
+  where the minimum has a four-fold vertex. A T1 on four cells that have already done
+  :data:`FLIP_LIMIT` T1s in this minimization is not done: the edge is held at
+  :data:`ZERO_LENGTH` (a four-fold vertex, counted in ``four_fold``) instead.
+* Energy stall. In fluid tissues the minimum is flat (floppy modes) and the force decays
+  as a power of the step, not exponentially. A run that reaches ``max_steps`` counts as
+  converged, ``stalled``, when its energy changed by less than ``stall_de`` over the
+  second half of the run and every force is below ``stall_force`` (runs of at least
+  1000 steps; the energy is then within about ``stall_de`` of the minimum).
 
 Held edge. For the T1 energy barriers one edge ``(i, j)`` is held at length ``l``: its two
 vertices are replaced by generalised coordinates, the edge midpoint ``m`` (mass 2, force
@@ -69,7 +84,9 @@ class FIRE:
     dt_start: initial time step. dt_max: largest time step. n_min: steps with ``P > 0``
     before dt may grow. f_inc, f_dec: dt growth and cut factors. alpha_start: initial
     mixing. f_alpha: mixing decay factor. tol: stop when max |F_i| < tol. max_steps: step
-    cap. l_c: T1 threshold edge length during minimization (0 disables T1s).
+    cap. l_c: T1 threshold edge length during minimization (0 disables T1s). stall_de,
+    stall_force: the energy stall criterion of the module doc (``stall_de = 0`` turns it
+    off).
     """
 
     dt_start: float = 0.01
@@ -82,12 +99,16 @@ class FIRE:
     tol: float = 1e-13
     max_steps: int = 100_000
     l_c: float = 0.04
+    stall_de: float = 1e-7
+    stall_force: float = 1e-6
 
     def __post_init__(self) -> None:
         s = object.__setattr__
-        for name in ("dt_start", "dt_max", "f_inc", "f_dec", "alpha_start", "f_alpha", "tol"):
+        for name in ("dt_start", "dt_max", "f_inc", "f_dec", "alpha_start", "f_alpha", "tol",
+                     "stall_force"):
             s(self, name, _number(name, getattr(self, name), positive=True))
-        s(self, "l_c", _number("l_c", self.l_c, nonnegative=True))
+        for name in ("l_c", "stall_de"):
+            s(self, name, _number(name, getattr(self, name), nonnegative=True))
         for name in ("n_min", "max_steps"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 0:
@@ -111,7 +132,8 @@ class FIRE:
 class MinimizeResult:
     """Outcome of a minimization: the relaxed ``tissue`` (a new object), its ``energy``,
     the largest (constrained) vertex force ``max_force``, ``steps`` taken, ``converged``
-    (``max_force < tol``), ``t1_count`` T1s done, ``four_fold`` flip-flops ended as
+    (``max_force < tol``, or ``stalled``: the energy stall criterion of the module doc),
+    ``t1_count`` T1s done, ``four_fold`` flip-flops ended as
     four-fold vertices (module doc) and ``tol``, the force tolerance applied (the larger
     of ``FIRE.tol`` and :func:`force_floor`)."""
 
@@ -123,12 +145,14 @@ class MinimizeResult:
     t1_count: int
     four_fold: int
     tol: float
+    stalled: bool = False
 
     def as_dict(self) -> dict:
         """The numbers of the result (not the tissue)."""
         return {"energy": self.energy, "max_force": self.max_force, "steps": self.steps,
-                "converged": self.converged, "t1_count": self.t1_count,
-                "four_fold": self.four_fold, "tol_applied": self.tol}
+                "converged": self.converged, "stalled": self.stalled,
+                "t1_count": self.t1_count, "four_fold": self.four_fold,
+                "tol_applied": self.tol}
 
 
 @nb.njit(cache=True)
@@ -215,11 +239,13 @@ def _fire_t1s(candidates, n_short, positions, cell_vertices, cell_nverts, vertex
 def fire_kernel(
     positions, cell_vertices, cell_nverts, vertex_cells, cell_types, cell_a0, cell_p0,
     ka, kp, gamma, box, dt_start, dt_max, n_min, f_inc, f_dec, alpha_start, f_alpha,
-    tol, max_steps, l_c, held, held_len, n_held, forces, vel, candidates, stamps, history,
+    tol, max_steps, l_c, stall_de, stall_force, held, held_len, n_held, forces,
+    vel, candidates, stamps, history,
 ):
     """Minimize in place (module doc). ``held[:n_held]`` are the edges held from the
     start (vertex pairs, lengths ``held_len``); rows beyond take the four-fold vertices
-    of flip-flops. Returns ``(energy, max_force, steps, t1_done, bad_cell, n_held)``."""
+    of flip-flops. Returns ``(energy, max_force, steps, t1_done, bad_cell, n_held,
+    stalled)``."""
     nv = positions.shape[0]
     new_length = T1_NEW_LENGTH_FACTOR * l_c
     hstate = np.zeros((held.shape[0], 6))  # mx, my, theta, vmx, vmy, omega
@@ -237,6 +263,8 @@ def fire_kernel(
     energy = 0.0
     fmax = np.inf
     step = 0
+    e_half = np.inf  # energy at step max_steps // 2
+    stalled = False
     while True:
         for h in range(n_held):  # place the held pairs from (m, theta)
             i, j = held[h, 0], held[h, 1]
@@ -252,7 +280,7 @@ def fire_kernel(
             ka, kp, gamma, box, forces, l_c, candidates,
         )
         if bad >= 0:
-            return energy, np.inf, step, t1_done, bad, n_held
+            return energy, np.inf, step, t1_done, bad, n_held, False
         if n_short > 0:
             before = n_held
             done, n_held, n_hist = _fire_t1s(
@@ -274,7 +302,7 @@ def fire_kernel(
                     cell_p0, ka, kp, gamma, box, forces, 0.0, candidates,
                 )
                 if bad >= 0:
-                    return energy, np.inf, step, t1_done, bad, n_held
+                    return energy, np.inf, step, t1_done, bad, n_held, False
                 for v in range(nv):
                     vel[v, 0] = 0.0
                     vel[v, 1] = 0.0
@@ -307,7 +335,15 @@ def fire_kernel(
             if f2 > f2max:
                 f2max = f2
         fmax = math.sqrt(f2max)
-        if fmax < tol or step >= max_steps:
+        if step == max_steps // 2:
+            e_half = energy
+        if fmax < tol:
+            break
+        if step >= max_steps:
+            # the energy stall criterion (module doc): the last half of the run changed
+            # the energy by less than stall_de, with every force below stall_force
+            stalled = (max_steps >= 1000 and abs(e_half - energy) < stall_de
+                       and fmax < stall_force)
             break
         # FIRE mixing on the generalised velocity (v, v_m, omega); the generalised force
         # of a rotation is Q = I * (q / I), so F.v = I aq omega and |F|^2 -> I aq^2 below
@@ -361,7 +397,7 @@ def fire_kernel(
             hstate[h, 1] += dt * hstate[h, 4]
             hstate[h, 2] += dt * hstate[h, 5]
         step += 1
-    return energy, fmax, step, t1_done, -1, n_held
+    return energy, fmax, step, t1_done, -1, n_held, stalled
 
 
 def force_floor(tissue: Tissue, model) -> float:
@@ -405,19 +441,20 @@ def minimize(tissue: Tissue, model, fire: FIRE | None = None, *,
     candidates = np.empty(t.n_cells * t.cell_vertices.shape[1], dtype=np.int64)
     stamps = np.full(t.n_cells, -1, dtype=np.int64)
     history = np.empty((4 * t.n_cells + 1024, 5), dtype=np.int64)
-    e, fmax, steps, t1s, bad, n_final = fire_kernel(
+    e, fmax, steps, t1s, bad, n_final, stalled = fire_kernel(
         t.positions, t.cell_vertices, t.cell_nverts, t.vertex_cells, t.cell_types,
         p.cell_a0, p.cell_p0, p.ka, p.kp, p.gamma, t.box, fire.dt_start, fire.dt_max,
         fire.n_min, fire.f_inc, fire.f_dec, fire.alpha_start, fire.f_alpha, tol,
-        fire.max_steps, fire.l_c, held, held_len, n_held, forces, vel, candidates, stamps,
-        history,
+        fire.max_steps, fire.l_c, fire.stall_de, fire.stall_force, held,
+        held_len, n_held, forces, vel, candidates, stamps, history,
     )
     if bad >= 0:
         raise SimulationError(
             f"minimize: cell {bad} inverted after {steps} FIRE steps (Ka = {model.ka}, "
             f"dt_max = {fire.dt_max}); the minimization is numerically unstable: lower dt_max")
-    return MinimizeResult(t, float(e), float(fmax), int(steps), bool(fmax < tol), int(t1s),
-                          int(n_final - n_held), tol)
+    return MinimizeResult(t, float(e), float(fmax), int(steps),
+                          bool(fmax < tol or stalled), int(t1s), int(n_final - n_held), tol,
+                          bool(stalled))
 
 
 def check_edge(tissue: Tissue, i: int, j: int) -> None:
