@@ -43,6 +43,43 @@ def _tissues():
     return [vm.assign_types(vm.random_tissue(N_CELLS, seed=s), "random", seed=s) for s in (3, 4)]
 
 
+def _twenty_sided():
+    """A tissue of 64 cells whose cell 0 has MAX_SIDES = 20 sides (T1s on its spokes), and
+    a spoke of it (cell, edge) between two cells of at least four sides."""
+    import vertexmix as vm
+    from vertexmix.energy import other_cell
+    from vertexmix.errors import TopologyError
+    from vertexmix.tissue import MAX_SIDES
+    from vertexmix.topology import t1_at_edge
+
+    def spokes(t):
+        ring = set(t.cell_vertices[0, :t.cell_nverts[0]].tolist())
+        for u in range(1, t.n_cells):
+            n = t.cell_nverts[u]
+            for k in range(n):
+                i, j = t.cell_vertices[u, k], t.cell_vertices[u, (k + 1) % n]
+                if (i in ring) != (j in ring):
+                    yield u, k, i, j
+
+    t = vm.random_tissue(64, seed=5)
+    while t.cell_nverts[0] < MAX_SIDES:
+        for u, k, _, _ in spokes(t):
+            trial = t.copy()
+            if t1_at_edge(trial, u, k, L_C) and trial.cell_nverts[0] == t.cell_nverts[0] + 1:
+                try:
+                    trial.check()
+                except TopologyError:
+                    continue
+                t = trial
+                break
+        else:
+            raise RuntimeError("no spoke of cell 0 left to flip")
+    for u, k, i, j in spokes(t):
+        if i < j and min(t.cell_nverts[u], t.cell_nverts[other_cell(t.vertex_cells, i, j, u)]) > 3:
+            return t, (u, k)
+    raise RuntimeError("no spoke between cells of four sides or more")
+
+
 def _cpu_and_gpu(tissues, model, integrator, steps, threads=8, watch=None):
     """Both engines from the same states with the same normal variates."""
     from vertexmix.gpu import Batch
@@ -99,6 +136,12 @@ def simulate() -> dict:
     _shorten(t0, tri, 1, 0.3 * L_C)
     res["triangle"] = _cpu_and_gpu([t0, t1], model, vm.Brownian(dt=0.01, l_c=L_C), 2,
                                    watch=tri)
+    # the shortest edge is a spoke of a 20-sided cell: no T1 (MAX_SIDES)
+    big, (u, k) = _twenty_sided()
+    _shorten(big, u, k, 0.3 * L_C)
+    res["max_sides"] = _cpu_and_gpu([big, big.copy()], vm.VertexModel(),
+                                    vm.Brownian(dt=0.001, temperature=0.0, l_c=L_C), 1,
+                                    threads=32, watch=0)
     # many T1s (l_c = 0.15, T = 0.05): 12 steps, every rule on the way
     res["many_t1"] = _cpu_and_gpu(_tissues(), model,
                                   vm.Brownian(dt=0.01, temperature=0.05, l_c=0.15), 12)
@@ -237,6 +280,12 @@ def test_no_t1_on_a_triangle(sim):
     r = sim["triangle"]["0"]
     assert r["watched_sides"] == 3
     assert r["same_topology"] and r["t1_gpu"] == r["t1_cpu"] and r["dpos"] < 1e-12, r
+
+
+def test_no_t1_beyond_max_sides(sim):
+    r = sim["max_sides"]["0"]
+    assert r["same_topology"] and r["t1_gpu"] == r["t1_cpu"] and r["dpos"] < 1e-12, r
+    assert r["watched_sides"] <= 20
 
 
 def test_many_t1s_match_cpu(sim):
