@@ -140,15 +140,24 @@ def mixture_study(ctx: Context, data: SweepData, pts: list[dict], hlt: dict, *, 
                      "xi": xi, "xi_sem": xi_se})
         curves.append((label, data.curve(pt), gr))
     hrow = rows[-1]
+    # xi_HLT is the decay length of a droplet's g(r); a wrapping HLT domain (a stripe) gives
+    # only the liquid structure within half the box, so then the paper's xi_HLT is used
+    ref, ref_se = ((hrow["xi"], hrow["xi_sem"]) if has_droplet(hrow) else XI_HLT_PAPER)
     for r in rows:
-        r["xi_over_xi_hlt"] = r["xi"] / hrow["xi"]
+        r["xi_over_xi_hlt"] = r["xi"] / ref
         r["xi_over_xi_hlt_sem"] = abs(r["xi_over_xi_hlt"]) * combined_se(
-            r["xi_sem"] / r["xi"], hrow["xi_sem"] / hrow["xi"])
+            r["xi_sem"] / r["xi"], ref_se / ref)
+        r["xi_hlt_reference"] = "HLT runs" if has_droplet(hrow) else "paper (no droplet)"
     ctx.table("summary", rows)
     _curve_table(ctx, curves, btype)
     _plot(ctx, rows[:-1], hrow, curves, symbol, btype, bname)
     return _checks(rows[:-1], hrow, symbol, r_bound, xi_bound, r_trend, dp_trend,
                    run_scale(ctx.params), ctx.params["n_cells"])
+
+
+def has_droplet(hrow: dict) -> bool:
+    """Whether some HLT runs formed a droplet with a measured radius."""
+    return bool(hrow["droplet_runs"]) and bool(np.isfinite(hrow["cluster_radius"]))
 
 
 def _hlt_type(data: SweepData, hlt: dict) -> int:
@@ -231,7 +240,9 @@ def _plot(ctx, rows, hrow, curves, symbol, btype, bname) -> None:
     ins.tick_params(labelsize=6)
     fig.suptitle(f"{ctx.study.name}: N = {p['n_cells']}, {p['replicas']} run(s) per point, "
                  f"t = {p['time_tau'] / TAU_S0:g} tau_s^0 (t_eq = {p['t_eq'] / TAU_S0:g}); "
-                 f"xi_HLT = {fmt(hrow['xi'], hrow['xi_sem'])}",
+                 f"xi_HLT = {fmt(hrow['xi'], hrow['xi_sem'])}"
+                 + ("" if has_droplet(hrow) else " (no droplet: xi / xi_HLT uses the paper's "
+                    "4.5)"),
                  fontsize=9)
     fig.tight_layout()
     ctx.figure(fig, "demixing")
@@ -267,7 +278,7 @@ def _checks(rows, hrow, symbol, r_bound, xi_bound, r_trend, dp_trend, scale,
         f"mixtures stay micro-demixed: R < {fmt(bound, bound_se)} at every {symbol}",
         [below(f"{symbol} = {v:g}", r["cluster_radius"], r["cluster_radius_sem"], bound,
                bound_se, "R", scale=scale) for v, r in zip(x, rows, strict=True)]))
-    droplet = bool(hrow["droplet_runs"]) and np.isfinite(hrow["cluster_radius"])
+    droplet = has_droplet(hrow)
     shape = (f"the HLT domain wraps the box in {100 * hrow['cluster_wraps']:.0f}% of the "
              f"plateau frames; {hrow['droplet_runs']} of {hrow['n_runs']} HLT runs formed a "
              f"droplet (wrapping in < {100 * DROPLET_WRAPS:.0f}% of the frames) and give R_HLT"
@@ -301,11 +312,14 @@ def _checks(rows, hrow, symbol, r_bound, xi_bound, r_trend, dp_trend, scale,
         x, radii, [r["cluster_radius_sem"] for r in rows], r_trend,
         "R: " + ", ".join(f"{v:g}: {fmt(r['cluster_radius'], r['cluster_radius_sem'])}"
                           for v, r in zip(x, rows, strict=True)), scale=scale))
+    reference = (f"xi_HLT = {fmt(hrow['xi'], hrow['xi_sem'])} of the HLT runs" if droplet else
+                 f"no HLT droplet here: the paper's xi_HLT = {fmt(*XI_HLT_PAPER)}; this run's "
+                 f"wrapping HLT gives {fmt(hrow['xi'], hrow['xi_sem'])}")
     out.append(every(
-        f"xi / xi_HLT < {xi_bound:g} at every {symbol} (xi_HLT = "
-        f"{fmt(hrow['xi'], hrow['xi_sem'])})",
+        f"xi / xi_HLT < {xi_bound:g} at every {symbol}",
         [below(f"{symbol} = {v:g}", r["xi_over_xi_hlt"], r["xi_over_xi_hlt_sem"], xi_bound,
-               0.0, "xi/xi_HLT", scale=scale) for v, r in zip(x, rows, strict=True)]))
+               0.0, "xi/xi_HLT", scale=scale) for v, r in zip(x, rows, strict=True)],
+        reference))
     if droplet:
         out.append(against_paper(
             "xi_HLT relative to R_HLT: paper 4.5 +- 1.2 against 7.2 +- 0.2",
