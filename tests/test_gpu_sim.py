@@ -37,6 +37,26 @@ def _shorten(tissue, cell, k, length):
                                                           strict=True)]
 
 
+def _flatten(tissue, cell, k, height):
+    """Squash ``cell`` onto its edge ``k``: its other vertices to ``height`` above the line of
+    the edge, so that the T1 of that edge pokes its new vertex through the cell."""
+    from vertexmix.geometry import min_image, wrap
+
+    n = tissue.cell_nverts[cell]
+    i, j = tissue.cell_vertices[cell, k], tissue.cell_vertices[cell, (k + 1) % n]
+    d = np.array([min_image(tissue.positions[j, a] - tissue.positions[i, a], tissue.box[a])
+                  for a in range(2)])
+    e = d / np.linalg.norm(d)
+    normal = np.array([-e[1], e[0]])  # into the cell (counter-clockwise: left of i -> j)
+    for m in range(n):
+        w = tissue.cell_vertices[cell, m]
+        if w not in (i, j):
+            r = np.array([min_image(tissue.positions[w, a] - tissue.positions[i, a],
+                                    tissue.box[a]) for a in range(2)])
+            new = tissue.positions[i] + (r @ e) * e + height * normal
+            tissue.positions[w] = [wrap(x, b) for x, b in zip(new, tissue.box, strict=True)]
+
+
 def _tissues():
     import vertexmix as vm
 
@@ -136,6 +156,13 @@ def simulate() -> dict:
     _shorten(t0, tri, 1, 0.3 * L_C)
     res["triangle"] = _cpu_and_gpu([t0, t1], model, vm.Brownian(dt=0.01, l_c=L_C), 2,
                                    watch=tri)
+    # the only short edge is the bottom of a flat cell: its T1 is undone (negative area)
+    t0, t1 = _tissues()
+    _shorten(t0, 12, 0, 0.3 * L_C)
+    _flatten(t0, 12, 0, 0.3 * L_C)
+    t0.check()
+    res["undo"] = _cpu_and_gpu([t0, t1], vm.VertexModel(),
+                               vm.Brownian(dt=0.001, temperature=0.0, l_c=L_C), 1)
     # the shortest edge is a spoke of a 20-sided cell: no T1 (MAX_SIDES)
     big, (u, k) = _twenty_sided()
     _shorten(big, u, k, 0.3 * L_C)
@@ -280,6 +307,12 @@ def test_no_t1_on_a_triangle(sim):
     r = sim["triangle"]["0"]
     assert r["watched_sides"] == 3
     assert r["same_topology"] and r["t1_gpu"] == r["t1_cpu"] and r["dpos"] < 1e-12, r
+
+
+def test_t1_undone_on_a_negative_area(sim):
+    r = sim["undo"]["0"]
+    assert r["t1_cpu"] == r["t1_gpu"] == 0, r
+    assert r["same_topology"] and r["dpos"] < 1e-12, r
 
 
 def test_no_t1_beyond_max_sides(sim):
