@@ -15,7 +15,8 @@ def register(sub) -> None:
                     "verdict against the paper's statements) into DIR/NAME/. Simulations "
                     "run as sweeps under DIR/sweeps/ (skipped when done). 'vertexmix "
                     "reproduce list' lists the studies.")
-    p.add_argument("name", metavar="NAME | list")
+    p.add_argument("name", metavar="NAME | list",
+                   help="the study to run (see 'vertexmix reproduce list'), or 'list'")
     p.add_argument("--scale", default="quick", choices=("quick", "paper", "tiny"),
                    help="quick: shrunk to < 15 min on 2 cores (default); paper: the paper's "
                         "tables S1-S4; tiny: seconds (tests)")

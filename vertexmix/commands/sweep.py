@@ -16,7 +16,9 @@ def register(sub) -> None:
         description="vertexmix sweep SWEEP.toml --out DIR runs every run not yet done "
                     "(local processes, or a Dask cluster with --scheduler); "
                     "vertexmix sweep status DIR and vertexmix sweep collect DIR report on it.")
-    p.add_argument("target", metavar="SWEEP.toml | status | collect")
+    p.add_argument("target", metavar="SWEEP.toml | status | collect",
+                   help="a sweep specification to run, or 'status' / 'collect' followed by "
+                        "the sweep folder DIR")
     p.add_argument("folder", nargs="?", metavar="DIR", help="the sweep folder (status, collect)")
     p.add_argument("--out", metavar="DIR", help="sweep folder (when running SWEEP.toml)")
     p.add_argument("--scheduler", metavar="ADDRESS",
