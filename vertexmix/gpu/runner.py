@@ -33,8 +33,8 @@ from .. import config as cfgmod
 from ..atomic import atomic_path, write_json, write_text
 from ..claim import claim
 from ..errors import ConfigError, SimulationError, TrajectoryError
-from ..io import CheckpointWriter, TrajectoryWriter, truncate_trajectory
-from ..runner import CHECKPOINT, CONFIG, RUN_FILES, SUMMARY, TRAJECTORY
+from ..io import TrajectoryWriter, truncate_trajectory
+from ..runner import CONFIG, RUN_FILES, SUMMARY, TRAJECTORY, _FinalFrame, _operations
 from ..simulation import Simulation
 from ..tissue import Tissue
 from .batch import Batch
@@ -53,19 +53,6 @@ def _check_shared(configs: Sequence[dict]) -> None:
             if cfg[section][name] != first:
                 raise ConfigError(f"batch: {key} of replica {k} is {cfg[section][name]}, of "
                                   f"replica 0 {first}; a batch shares {', '.join(SHARED_KEYS)}")
-
-
-def _operations(sim: Simulation, cfg: dict, writer: TrajectoryWriter, folder: Path) -> list:
-    """The operations of a CPU run folder, in its order (vertexmix.runner)."""
-    ops = []
-    if cfg["run"]["analyze_every"]:
-        from ..analysis.live import LiveAnalyzer
-
-        ops.append(LiveAnalyzer(writer, cfg["run"]["analyze_every"]))
-    ops.append(writer)
-    ops.append(CheckpointWriter(folder / CHECKPOINT, cfg["run"]["checkpoint_every"],
-                                config=cfg))
-    return ops
 
 
 def _write_batch(path: Path, batch: Batch, sims: list[Simulation], folders: list[Path],
@@ -156,7 +143,7 @@ def run_batch(configs: Sequence[dict], folders: Sequence[str | Path], checkpoint
                 writer = TrajectoryWriter(traj, run["write_every"], sim, mode="a")
             if writer is not None:
                 stack.callback(writer.close)
-                sim.operations = _operations(sim, cfg, writer, folder)
+                sim.operations = _operations(sim, cfg, writer, folder)  # as a CPU run
             writers.append(writer)
         batch = Batch([s.tissue for s in sims], [s.model for s in sims],
                       [s.integrator for s in sims], [replica_key(b[3]) for b in built],
@@ -193,9 +180,7 @@ def run_batch(configs: Sequence[dict], folders: Sequence[str | Path], checkpoint
                 continue
             if batch.step > start and elapsed > 0:
                 sim.steps_per_second = (batch.step - start) / elapsed
-            steps = writers[k].file["frames/step"]
-            if steps.shape[0] == 0 or steps[-1] != sim.step:
-                writers[k](sim)
+            _FinalFrame(writers[k])(sim)
             sim.operations[-1](sim)  # the final checkpoint
             writers[k].close()
             write_json(folder / SUMMARY, sim.summary())
