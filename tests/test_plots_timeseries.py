@@ -96,6 +96,21 @@ def test_two_parameters_give_a_heat_map_with_s_av_on_x():
     assert "s_av" in ax.get_xlabel() and "Delta" in ax.get_ylabel()
 
 
+def test_string_parameters_are_categorical_axes():
+    """``tissue.types = ["random", "sorted"]``: categories in the grid's order, not floats."""
+    pts = _points([{"tissue.types": t} for t in ("sorted", "random")], "dp_final")
+    ax = plot_sweep(pts, "dp_final")
+    assert np.allclose(ax.lines[0].get_xdata(), [0, 1])
+    assert np.allclose(ax.lines[0].get_ydata(), [1e-3, 1e-2])
+    assert [t.get_text() for t in ax.get_xticklabels()] == ["sorted", "random"]
+    grid = [{"model.s0": s, "tissue.types": t} for t in ("random", "sorted") for s in (3.7, 4.0)]
+    ax = plot_sweep(_points(grid))
+    mesh = next(c for c in ax.collections if isinstance(c, QuadMesh))
+    assert np.allclose(mesh.get_array().reshape(2, 2), [[1e-3, 1e-2], [1e-1, 1]])
+    assert [t.get_text() for t in ax.get_yticklabels()] == ["random", "sorted"]
+    assert np.allclose(ax.get_xticks(), [3.7, 4.0])
+
+
 def test_sweep_plot_refuses_what_it_cannot_draw():
     three = _points([{"model.s0": s, "model.delta": s, "model.ka": s} for s in (1, 2)])
     with pytest.raises(ConfigError, match="3 parameters vary"):

@@ -13,15 +13,23 @@ decide the picture:
   colour scale (D_eff does);
 * none or more than two: an error naming them (make a smaller sweep, or plot
   ``points.csv`` yourself).
+
+A parameter whose values are all numbers is a numeric axis (sorted, at its values). Any
+other (strings such as ``tissue.types = ["random", "sorted"]``, booleans) is a categorical
+axis: one evenly spaced position per distinct value, in the order the values first appear
+in ``points`` (the grid's order), labelled with the values.
 """
 
 from __future__ import annotations
+
+import os
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.axes import Axes  # noqa: E402
 
 from .errors import ConfigError  # noqa: E402
 
@@ -56,7 +64,27 @@ def _values(points: list[dict], quantity: str) -> tuple[np.ndarray, np.ndarray]:
     return mean, sem
 
 
-def plot_sweep(points: list[dict], quantity: str = "d_eff", ax=None):
+def axis_positions(points: list[dict], key: str) -> tuple[np.ndarray, np.ndarray,
+                                                           list[str] | None]:
+    """Where each point lies on the axis of parameter ``key`` (module doc): the position of
+    every point, the distinct positions in increasing order, and their tick labels (None for
+    a numeric axis, whose ticks are the values themselves)."""
+    values = [p[key] for p in points]
+    if all(isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool)
+           for v in values):
+        x = np.array(values, dtype=float)
+        return x, np.unique(x), None
+    labels = [str(v) for v in dict.fromkeys(values)]
+    where = {v: i for i, v in enumerate(dict.fromkeys(values))}
+    return (np.array([where[v] for v in values], dtype=float),
+            np.arange(len(labels), dtype=float), labels)
+
+
+def _ticks(ax: Axes, which: str, ticks: np.ndarray, labels: list[str] | None) -> None:
+    getattr(ax, f"set_{which}ticks")(ticks, labels=labels)
+
+
+def plot_sweep(points: list[dict], quantity: str = "d_eff", ax: Axes | None = None) -> Axes:
     """Draw ``quantity`` over the sweep (module doc) on ``ax``; returns the Axes."""
     if not points:
         raise ConfigError("sweep plot: no grid point has a finished run")
@@ -77,23 +105,26 @@ def plot_sweep(points: list[dict], quantity: str = "d_eff", ax=None):
     return ax
 
 
-def _curve(ax, points, key, mean, sem, quantity) -> None:
-    x = np.array([float(p[key]) for p in points])
-    order = np.argsort(x)
+def _curve(ax: Axes, points: list[dict], key: str, mean: np.ndarray, sem: np.ndarray,
+           quantity: str) -> None:
+    x, ticks, labels = axis_positions(points, key)
+    order = np.argsort(x, kind="stable")
     ax.errorbar(x[order], mean[order], yerr=np.nan_to_num(sem[order]), marker="o", ms=4,
                 capsize=3, color="k", lw=1)
+    if labels is not None:
+        _ticks(ax, "x", ticks, labels)
     ax.set_xlabel(LABELS.get(key, key))
     ax.set_ylabel(f"{quantity} (mean +- SE)")
 
 
-def _heatmap(ax, points, vary, mean, quantity) -> None:
+def _heatmap(ax: Axes, points: list[dict], vary: list[str], mean: np.ndarray,
+             quantity: str) -> None:
     from matplotlib.colors import LogNorm
 
-    xs = sorted({float(p[vary[0]]) for p in points})
-    ys = sorted({float(p[vary[1]]) for p in points})
-    grid = np.full((len(ys), len(xs)), np.nan)
-    for p, m in zip(points, mean, strict=True):
-        grid[ys.index(float(p[vary[1]])), xs.index(float(p[vary[0]]))] = m
+    px, xs, xlabels = axis_positions(points, vary[0])
+    py, ys, ylabels = axis_positions(points, vary[1])
+    grid = np.full((ys.size, xs.size), np.nan)
+    grid[np.searchsorted(ys, py), np.searchsorted(xs, px)] = mean
     ok = grid[np.isfinite(grid)]
     norm = None
     if ok.size and ok.min() > 0 and ok.max() > 10 * ok.min():
@@ -107,13 +138,13 @@ def _heatmap(ax, points, vary, mean, quantity) -> None:
                 light = mesh.norm(grid[i, j]) < 0.6
                 ax.text(x, y, f"{grid[i, j]:.2g}", ha="center", va="center", fontsize=7,
                         color="w" if light else "k")
-    ax.set_xticks(xs)
-    ax.set_yticks(ys)
+    _ticks(ax, "x", xs, xlabels)
+    _ticks(ax, "y", ys, ylabels)
     ax.set_xlabel(LABELS.get(vary[0], vary[0]))
     ax.set_ylabel(LABELS.get(vary[1], vary[1]))
 
 
-def _edges(values: list[float]) -> np.ndarray:
+def _edges(values: np.ndarray) -> np.ndarray:
     """Cell edges halfway between grid values (one unit wide for a single value)."""
     v = np.asarray(values, dtype=float)
     if v.size == 1:
@@ -122,7 +153,8 @@ def _edges(values: list[float]) -> np.ndarray:
     return np.concatenate([[2 * v[0] - mid[0]], mid, [2 * v[-1] - mid[-1]]])
 
 
-def save_sweep_plot(points: list[dict], path, quantity: str = "d_eff") -> None:
+def save_sweep_plot(points: list[dict], path: str | os.PathLike, quantity: str = "d_eff"
+                    ) -> None:
     """Write :func:`plot_sweep` of ``quantity`` as a PNG at ``path`` (atomically)."""
     from .atomic import savefig
 
