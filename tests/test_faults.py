@@ -217,6 +217,10 @@ def test_resume_without_the_trajectory_creates_nothing(tmp_path, capsys):
     assert not (out / "trajectory.h5").exists()
     assert main(["run", "--out", str(tmp_path / "none"), "--resume"]) == 2
     one_error_line(capsys, "none")
+    (tmp_path / "empty").mkdir()
+    assert main(["run", "--out", str(tmp_path / "empty"), "--resume"]) == 2
+    one_error_line(capsys, "no run to resume")
+    assert list((tmp_path / "empty").iterdir()) == []
     assert not (tmp_path / "none").exists()
 
 
@@ -271,6 +275,9 @@ BAD_RUN = [
     (["--checkpoint-every", "inf"], "run.checkpoint_every"),
     (["--analyze-every", "-3"], "run.analyze_every"),
     (["--lloyd-steps", "1e400"], "tissue.lloyd_steps"),
+    (["--lloyd-steps", "1e9"], "tissue.lloyd_steps"),
+    (["--cells", "2000000000"], "tissue.cells"),
+    (["--config", "."], "is a folder"),
     (["--steps", "100000000000000000", "--write-every", "1"], "trajectory.h5"),
     (["--steps", "1e14", "--write-every", "1e14", "--analyze-every", "1"], "live-analysis"),
     (["--dt", "nan"], "dynamics.dt"),

@@ -6,7 +6,8 @@ A configuration has four sections (every key optional; defaults below)::
     cells = 400          # number of cells N (box side sqrt(N), mean preferred area 1)
     types = "random"     # random | sorted
     fraction = 0.5       # number fraction of type 1
-    lloyd_steps = 2      # Lloyd relaxation of the initial Voronoi tiling
+    lloyd_steps = 2      # Lloyd relaxation of the initial Voronoi tiling (at most 1000:
+                         # it has converged long before)
 
     [model]
     s0 = 3.85            # mean preferred shape index s_av
@@ -63,7 +64,7 @@ _INTEGER_KEYS = {"tissue.cells", "tissue.lloyd_steps", "run.steps", "run.seed",
                  "run.write_every", "run.checkpoint_every", "run.analyze_every"}
 _CHOICES = {"tissue.types": ("random", "sorted")}
 _RANGES = {
-    "tissue.cells": (3, None), "tissue.lloyd_steps": (0, None), "tissue.fraction": (0, 1),
+    "tissue.cells": (3, 2**30), "tissue.lloyd_steps": (0, 1000), "tissue.fraction": (0, 1),
     "model.s0": (0, None, "open"), "model.a0_ratio": (0, None, "open"), "model.ka": (0, None),
     "model.kp": (0, None), "dynamics.dt": (0, None, "open"), "dynamics.temperature": (0, None),
     "dynamics.mu": (0, None, "open"), "dynamics.l_c": (0, None), "run.steps": (0, None),
@@ -111,6 +112,8 @@ def validate(raw: dict, where: str = "") -> dict:
 def read_toml(path: str | Path, what: str = "configuration file") -> dict:
     """The tables of a TOML file; a missing or unparsable file is a ``ConfigError``."""
     p = Path(path)
+    if p.is_dir():
+        raise ConfigError(f"{p}: is a folder, not a {what}")
     if not p.is_file():
         raise ConfigError(f"{p}: no such {what}")
     try:

@@ -130,6 +130,9 @@ def _restore(out: Path, steps: int | None, note):
     (the run is then started again from its config.toml)."""
     ck, traj = out / CHECKPOINT, out / TRAJECTORY
     if not ck.exists():
+        if not (out / CONFIG).exists():
+            raise TrajectoryError(f"{out}: no run to resume here (no {CHECKPOINT}, no "
+                                  f"{CONFIG})")
         note(f"{out} has no {CHECKPOINT} (stopped before step 0 was saved?); the run starts "
              f"again from step 0 with its {CONFIG}")
         return None
