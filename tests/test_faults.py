@@ -564,3 +564,21 @@ def test_a_file_system_without_locks_runs_with_a_one_line_warning(tmp_path, caps
     assert len(err) == 1 and err[0].startswith("vertexmix: warning:")
     assert "does not support locks" in err[0] and str(tmp_path / "r") in err[0]
     assert not (tmp_path / "r" / LOCK_NAME).exists()
+
+
+def test_runs_and_sweeps_keep_to_their_own_folders(tmp_path, capsys):
+    from vertexmix import sweep
+
+    (tmp_path / "sw").mkdir()
+    (tmp_path / "sw" / "manifest.json").write_text("{}")
+    assert main(["run", "--out", str(tmp_path / "sw"), "--cells", "16", "--steps", "5"]) == 2
+    one_error_line(capsys, "is a sweep folder")
+    assert sorted(p.name for p in (tmp_path / "sw").iterdir()) == ["manifest.json"]
+    assert main(["run", "--out", str(tmp_path / "r"), "--cells", "16", "--steps", "5"]) == 0
+    capsys.readouterr()
+    spec = tmp_path / "s.toml"
+    spec.write_text('[base]\ntissue = { cells = 16 }\n[grid]\n"model.delta" = [0.0]\n')
+    before = snapshot(tmp_path / "r")
+    with pytest.raises(ConfigError, match="holds a run"):
+        sweep.execute(sweep.load(spec), tmp_path / "r", workers=1)
+    assert snapshot(tmp_path / "r") == before

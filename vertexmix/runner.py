@@ -212,6 +212,9 @@ def run_folder(cfg: dict | None, out: str | Path, *, resume: bool = False,
             if resume:
                 cfg = stored_config(out)
                 sim = _fresh(cfg)
+            elif (out / "manifest.json").exists():
+                raise ConfigError(f"{out}: is a sweep folder (it has a manifest.json); write "
+                                  "the run into a folder of its own")
             elif (out / TRAJECTORY).exists() and not overwrite:
                 raise ConfigError(f"{out / TRAJECTORY}: exists already; pass --resume to "
                                   "continue it or --overwrite to start again")

@@ -231,6 +231,9 @@ def execute(sweep: Sweep, out: str | Path, *, scheduler: str | None = None,
                                 "seed": s.config["run"]["seed"]} for s in runs}}
         return _plan(manifest, runs, retry_failed)
     with claim(out):
+        if (out / "trajectory.h5").exists() or (out / "checkpoint.h5").exists():
+            raise ConfigError(f"{out}: holds a run (trajectory.h5); give the sweep a folder "
+                              "of its own")
         manifest = _prepare_manifest(sweep, out, runs)
         _save(out, manifest)
         _plan(manifest, runs, retry_failed)
