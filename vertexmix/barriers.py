@@ -336,9 +336,10 @@ def differential_barrier(s_av: float, delta: float, *, role: str = "end", n_edge
 HEX_EDGE = float(np.sqrt(2.0 / (3.0 * np.sqrt(3.0))))
 """Edge length ``l_H`` of a regular hexagon of unit area (0.6204)."""
 FOUR_CELL_KA = 1000.0
-FOUR_CELL_FIRE = FIRE(dt_start=0.002, dt_max=0.01, tol=1e-10, l_c=0.0)
-"""Ka = 1000 needs a smaller dt_max; forces at Ka = 1000 have a rounding floor near 1e-12,
-so tol = 1e-10 (energy error ~ tol^2 / Ka, negligible); no T1s in the cluster."""
+FOUR_CELL_FIRE = FIRE(dt_start=0.002, dt_max=0.01, tol=1e-13, l_c=0.0)
+"""Ka = 1000 needs a smaller dt_max; the tolerance is the paper's 1e-13, raised to the
+rounding floor (1.4e-11 at Ka = 1000, :func:`vertexmix.minimize.force_floor`); no T1s in
+the cluster."""
 
 
 def four_cell_cluster(box: float = 10.0) -> Tissue:
@@ -399,17 +400,24 @@ def four_cell_barrier(s0_pair: float, s0_other: float | None = None, a0_ratio: f
                        start_length=HEX_EDGE, class_name="11|00")
 
 
+def converged_barrier(profile: BarrierProfile) -> float:
+    """The barrier of ``profile``, NaN when its minimizations did not converge."""
+    return profile.barrier if profile.converged else float("nan")
+
+
 def four_cell_map(s0_pair_values, s0_other_values, a0_ratio: float = 1.0,
                   **kw) -> np.ndarray:
-    """Barriers on a grid, shape ``(len(s0_other_values), len(s0_pair_values))``."""
-    return np.array([[four_cell_barrier(sp, so, a0_ratio, **kw).barrier
+    """Barriers on a grid, shape ``(len(s0_other_values), len(s0_pair_values))``; NaN where
+    a minimization did not converge."""
+    return np.array([[converged_barrier(four_cell_barrier(sp, so, a0_ratio, **kw))
                       for sp in s0_pair_values] for so in s0_other_values])
 
 
 def four_cell_area_map(a0_ratios, s0_values, **kw) -> np.ndarray:
     """Barriers over (area ratio ``A0_pair/A0_other``, s0 of all four cells), shape
-    ``(len(s0_values), len(a0_ratios))``; ratios > 1 put the big cells in the pair."""
-    return np.array([[four_cell_barrier(s, s, r, **kw).barrier for r in a0_ratios]
+    ``(len(s0_values), len(a0_ratios))``; ratios > 1 put the big cells in the pair; NaN
+    where a minimization did not converge."""
+    return np.array([[converged_barrier(four_cell_barrier(s, s, r, **kw)) for r in a0_ratios]
                      for s in s0_values])
 
 
@@ -448,7 +456,7 @@ def plot_map(values, x, y, path, *, xlabel: str, ylabel: str, title: str = "") -
 
     fig, ax = plt.subplots(figsize=(5, 4))
     im = ax.pcolormesh(x, y, values, shading="nearest", cmap="coolwarm",
-                       vmin=0.0, vmax=max(float(np.max(values)), 1e-6))
+                       vmin=0.0, vmax=max(float(np.nanmax(values)), 1e-6))
     fig.colorbar(im, ax=ax, label="barrier E(0) - E(l_H)")
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)

@@ -52,9 +52,15 @@ def compute(ctx: Context) -> list[Check]:
     s0, ratio = np.asarray(p["s0"]), np.asarray(p["ratio"])
     shape = br.four_cell_map(s0, s0)  # [other, pair]
     area = br.four_cell_area_map(ratio, s0)  # [s0, ratio]
-    cut_shape = {s: [br.four_cell_barrier(s - d / 2, s + d / 2).barrier
+    cut_shape = {s: [br.converged_barrier(br.four_cell_barrier(s - d / 2, s + d / 2))
                      for d in p["cut_disparity"]] for s in p["cuts_s0"]}
-    cut_area = {s: [br.four_cell_barrier(s, s, r).barrier for r in ratio] for s in p["cuts_s0"]}
+    cut_area = {s: [br.converged_barrier(br.four_cell_barrier(s, s, r)) for r in ratio]
+                for s in p["cuts_s0"]}
+    values = np.concatenate([shape.ravel(), area.ravel()]
+                            + [np.asarray(v) for v in (*cut_shape.values(), *cut_area.values())])
+    ctx.notes.append(f"{int(np.isfinite(values).sum())} of {values.size} four-cell barriers "
+                     "converged (max |F| < 1e-13 or its rounding floor, 1.4e-11 at Ka = 1000); "
+                     "the others are NaN and left out of the checks")
     ctx.table("shape_map", [{"s0_pair": sp, "s0_ends": so, "barrier": shape[j, i]}
                             for j, so in enumerate(s0) for i, sp in enumerate(s0)])
     ctx.table("area_map", [{"a0_pair_over_ends": r, "s0": s, "barrier": area[j, i]}
@@ -71,7 +77,7 @@ def compute(ctx: Context) -> list[Check]:
 
 def _plot(ctx, s0, ratio, shape, area, cut_shape, cut_area) -> None:
     fig, axes = plt_figure(2, 2, width=4.4, height=3.6)
-    vmax = max(float(shape.max()), float(area.max()), 1e-6)
+    vmax = max(float(np.nanmax(shape)), float(np.nanmax(area)), 1e-6)
     for ax, vals, x, xl, yl, title in (
             (axes[0, 0], shape, s0, "s0 of the T1 pair", "s0 of the ends", "shape (Fig. S6)"),
             (axes[1, 0], area, ratio, "A0_pair / A0_ends", "s0 (all four cells)",
@@ -112,12 +118,12 @@ def _checks(s0, ratio, shape, area, cut_shape, cut_area, dmax: float) -> list[Ch
     diag = np.diag(shape)
     onset = _onset(s0, diag)
     fluid_pair = s0 >= S_STAR
-    solid_pair_min = float(shape[:, ~fluid_pair].min()) if (~fluid_pair).any() else np.nan
+    solid_pair_min = float(np.nanmin(shape[:, ~fluid_pair])) if (~fluid_pair).any() else np.nan
     i1 = int(np.argmin(np.abs(ratio - 1.0)))
     on_mono = _onset(s0, area[:, i1])
     on_bi = [_onset(s0, area[:, i]) for i in (0, ratio.size - 1)]
     s_ref = max(cut_shape)
-    shape_max, area_max = max(cut_shape[s_ref]), max(cut_area[s_ref])
+    shape_max, area_max = float(np.nanmax(cut_shape[s_ref])), float(np.nanmax(cut_area[s_ref]))
     return [
         check("one cell type: the barrier vanishes from s0 ~ 3.813 on (within one grid step)",
               abs(onset - S_STAR) <= max(np.diff(s0).max(), 0.01) if np.isfinite(onset)

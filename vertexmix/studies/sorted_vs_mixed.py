@@ -1,17 +1,18 @@
 """Fig. 4: energy of sorted over mixed FIRE minima, E_s / E_m, Table S3.
 
-Each realization is one random periodic tiling minimized (FIRE, T = 0) twice: with sorted
-halves (type 1 in the left half) and with random 50:50 types
-(:func:`vertexmix.landscape.sorted_vs_mixed`). Shape disparity Delta at ``s_av = 3.85``,
-Ka = 100; area ratio alpha at ``s0 = 3.85``, Ka = 1. The paper: ``E_s / E_m > 1`` and
+Each realization is one random periodic tiling given sorted halves (type 1 in the left
+half) and random 50:50 types, each annealed at T = 0.01 (Table S3; the sorted one only
+while it stays sorted) and minimized with FIRE (max |F| < 1e-13, 1e5 steps;
+:func:`vertexmix.landscape.sorted_vs_mixed`). Shape disparity Delta at ``s_av = 3.85``,
+Ka = 100; area ratio alpha at ``s0 = 3.85``, Ka = 1. Reported: the ratio of the ensemble
+means ``<E_s>/<E_m>`` and the paired difference ``<E_s - E_m>`` with standard errors (the
+mean of the per-tiling ratios as a secondary number). The paper: ``E_s / E_m > 1`` and
 growing with Delta and alpha, most clearly at the larger N: no energetic drive to demix.
 """
 
 from __future__ import annotations
 
-import numpy as np
-
-from .base import Check, Context, Study, check, fmt, trend
+from .base import Check, Context, Scale, Study, every, fmt, significance, trend_check
 
 PAPER = {"n_cells": [100, 400, 900], "realizations": {"100": 250, "400": 250, "900": 250},
          "delta": [0.0, 0.03, 0.06, 0.09, 0.12], "alpha": [1.0, 1.5, 2.0, 2.5],
@@ -19,8 +20,9 @@ PAPER = {"n_cells": [100, 400, 900], "realizations": {"100": 250, "400": 250, "9
 QUICK = {**PAPER, "n_cells": [100, 400], "realizations": {"100": 16, "400": 3}}
 TINY = {**PAPER, "n_cells": [36], "realizations": {"36": 2}, "delta": [0.0, 0.12],
         "alpha": [1.0, 2.5]}
-SECONDS_PER_PAIR = {100: 0.12, 400: 4.0, 900: 15.0}
-"""Measured seconds per realization (two FIRE minimizations) at Ka = 100; 900 estimated."""
+SECONDS_PER_PAIR = {100: 3.0, 400: 16.0, 900: 45.0}
+"""Measured seconds per realization (two annealings of 1e5 steps and two FIRE
+minimizations) at Ka = 100 on this machine; 900 estimated (about N^1.1)."""
 
 
 def cost(p: dict) -> float:
@@ -31,13 +33,11 @@ def cost(p: dict) -> float:
 
 def compute(ctx: Context) -> list[Check]:
     from .. import landscape
-    from ..minimize import FIRE
 
     p = ctx.params
     fire = landscape.LANDSCAPE_FIRE.replace(max_steps=int(p["max_fire_steps"]))
-    assert isinstance(fire, FIRE)
     workers = max(1, ctx.workers or 1)
-    rows = {"delta": [], "alpha": []}
+    rows: dict[str, list] = {"delta": [], "alpha": []}
     for n in p["n_cells"]:
         k = p["realizations"][str(n)]
         rows["delta"] += landscape.ratio_vs_delta(p["delta"], s_av=p["s_av"], ka=p["ka_delta"],
@@ -59,21 +59,28 @@ def compute(ctx: Context) -> list[Check]:
 def _checks(rows: list[dict], key: str, label: str) -> list[Check]:
     n_max = max(r["n_cells"] for r in rows)
     sel = sorted((r for r in rows if r["n_cells"] == n_max), key=lambda r: r[key])
-    x = [r[key] for r in sel]
-    y = [r["ratio_mean"] for r in sel]
     last = sel[-1]
-    slope = trend(x, y)
+    scale = Scale(n_max, last["realizations"], unit="tilings")
     conv = sum(r["converged"] for r in rows), sum(r["minimizations"] for r in rows)
-    listing = ", ".join(f"{r[key]:g}: {fmt(r['ratio_mean'], r['ratio_se'])}" for r in sel)
+    listing = ", ".join(f"{r[key]:g}: {fmt(r['ratio_of_means'], r['ratio_of_means_se'])}"
+                        for r in sel)
+    common = (f"{conv[0]} of {conv[1]} minimizations converged; sorted DP after annealing "
+              f"{fmt(last['dp_sorted_mean'])}")
     return [
-        check(f"E_s / E_m > 1 at the largest {label} (N = {n_max})",
-              last["ratio_mean"] - 2 * last["ratio_se"] > 1.0,
-              f"E_s/E_m = {fmt(last['ratio_mean'], last['ratio_se'])} at {label} = "
-              f"{last[key]:g} over {last['realizations']} realizations (holds if 2 SE above "
-              f"1); {conv[0]} of {conv[1]} minimizations converged"),
-        check(f"E_s / E_m grows with {label} (N = {n_max})",
-              slope > 0 if np.isfinite(slope) else None,
-              f"per {label}: {listing}; slope {fmt(slope)}"),
+        every(f"E_s > E_m at the largest {label} (N = {n_max})", [
+            significance("<E_s>/<E_m> - 1", last["ratio_of_means"] - 1.0,
+                         last["ratio_of_means_se"],
+                         f"<E_s>/<E_m> = {fmt(last['ratio_of_means'], last['ratio_of_means_se'])}"
+                         f" at {label} = {last[key]:g} over {last['n_used']} tilings",
+                         scale=scale),
+            significance("<E_s - E_m>", last["diff_mean"], last["diff_se"],
+                         f"paired difference {fmt(last['diff_mean'], last['diff_se'])}; "
+                         f"mean of per-tiling ratios {fmt(last['ratio_mean'], last['ratio_se'])}"
+                         f"; {common}", scale=scale)]),
+        trend_check(f"E_s / E_m grows with {label} (N = {n_max})", [r[key] for r in sel],
+                    [r["ratio_of_means"] for r in sel],
+                    [r["ratio_of_means_se"] for r in sel], +1,
+                    f"<E_s>/<E_m> per {label}: {listing}", scale=scale),
     ]
 
 

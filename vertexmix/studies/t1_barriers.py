@@ -9,16 +9,37 @@ invades the cluster of the three others) give ``E_b`` against the signed dispari
 A0_cluster / A0_minority`` (> 1: a cluster of large cells), ``delta E_b(alpha) =
 E_b(alpha_s = alpha) - E_b(alpha_s = 1/alpha)``. Fig. S8: mean barrier of all 9 classes.
 
+Every tissue is annealed first (Brownian dynamics at T = 0.01 for
+:data:`vertexmix.anneal.DEFAULT_TIME`, Table S4) and relaxed with FIRE (max |F| < 1e-13,
+1e5 steps); profiles whose minimizations did not converge are counted and left out.
+
+Fig. 5c: ``delta E_b(Delta)`` at ``s_av = 3.85`` against the demixing relative to the mixed
+state, ``DP_f(Delta) - dp_random``, read from the shape-mixtures study's table
+(``OUT/shape-mixtures/summary.csv``, run it first with the same ``--out`` and scale) and
+interpolated linearly to the barrier Deltas (Table S1 and S4 use different Delta grids);
+their Pearson correlation with a standard error from redrawing both within their errors.
+
 The paper: barriers grow with |Delta_s|; stiffer clusters are harder to invade
 (``delta E_b > 0``), most at low s_av; large-cell clusters are harder to invade, with a
-much smaller ``delta E_b`` than for shape disparity.
+much smaller ``delta E_b`` than for shape disparity; delta E_b and DP_f are correlated.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from .base import Check, Context, Study, check, fmt, plt_figure, trend
+from .base import (
+    Check,
+    Context,
+    Scale,
+    Study,
+    combined_se,
+    every,
+    fmt,
+    plt_figure,
+    significance,
+    trend_check,
+)
 
 PAPER = {"n_cells": 80, "edges": 250, "s_av": [3.79, 3.85, 3.88], "delta": [0.04, 0.08, 0.12],
          "s0_area": [3.82, 3.85, 3.88], "alpha": [1.5, 2.0, 2.5], "ka_delta": 100.0,
@@ -26,8 +47,12 @@ PAPER = {"n_cells": 80, "edges": 250, "s_av": [3.79, 3.85, 3.88], "delta": [0.04
 QUICK = {**PAPER, "edges": 12, "class_edges": 6}
 TINY = {**PAPER, "n_cells": 36, "edges": 2, "s_av": [3.85], "delta": [0.12], "s0_area": [3.85],
         "alpha": [2.5], "class_edges": 1}
-SECONDS_PER_EDGE = 0.4
-"""Measured: one 20-step shrink at N = 80 with its share of tissue relaxations."""
+SECONDS_PER_EDGE = 1.0
+"""Measured: one 20-step shrink at N = 80 with its share of tissue annealings and
+relaxations (0.4 s before annealing; docs/performance.md)."""
+DP_STUDY = "shape-mixtures"
+"""The study whose ``summary.csv`` gives DP_f(Delta) for Fig. 5c."""
+MC_DRAWS = 2000
 
 
 def cost(p: dict) -> float:
@@ -37,6 +62,8 @@ def cost(p: dict) -> float:
 
 def compute(ctx: Context) -> list[Check]:
     from .. import barriers as br
+    from ..anneal import TABLE_ANNEAL
+    from ..errors import ConfigError
     from ..model import VertexModel
 
     p = ctx.params
@@ -45,7 +72,8 @@ def compute(ctx: Context) -> list[Check]:
     for s in p["s_av"]:
         for d in p["delta"]:
             r = br.differential_barrier(s, d, n_edges=p["edges"], ka=p["ka_delta"], **kw)
-            shape.append({"s_av": s, **r})
+            model = VertexModel.bidisperse(s, d, ka=p["ka_delta"])
+            shape.append({"s_av": s, **r, **TABLE_ANNEAL.as_dict(model)})
     area = []
     for s in p["s0_area"]:
         for a in p["alpha"]:
@@ -55,7 +83,10 @@ def compute(ctx: Context) -> list[Check]:
             area.append({"s0": s, "alpha": a, "eb_large_cluster": small.mean,
                          "se_large_cluster": small.se, "eb_small_cluster": big.mean,
                          "se_small_cluster": big.se, "delta_eb": small.mean - big.mean,
-                         "se": float(np.hypot(small.se, big.se))})
+                         "se": float(np.hypot(small.se, big.se)),
+                         "n_converged": int(small.barriers.size + big.barriers.size),
+                         "n_profiles": len(small.profiles) + len(big.profiles),
+                         **TABLE_ANNEAL.as_dict(m)})
     classes = []
     for label, m in (("shape", VertexModel.bidisperse(3.85, p["classes_delta"],
                                                       ka=p["ka_delta"])),
@@ -64,15 +95,101 @@ def compute(ctx: Context) -> list[Check]:
         for name in br.CLASS_NAMES:
             try:
                 c = br.sample_class(m, name, p["class_edges"], **kw)
-            except ValueError:  # a class absent from every tissue tried
+            except ConfigError:  # a class absent from every tissue tried
                 continue
             classes.append({"mixture": label, "class": name, "mean": c.mean, "se": c.se,
-                            "n_edges": int(c.barriers.size)})
+                            "n_edges": len(c.profiles), "n_converged": int(c.barriers.size),
+                            **TABLE_ANNEAL.as_dict(m)})
     ctx.table("shape_barriers", shape)
     ctx.table("area_barriers", area)
     ctx.table("class_barriers", classes)
     _plot(ctx, shape, area, classes)
-    return _checks(shape, area)
+    corr = _fig5c(ctx, shape)
+    n_ok = sum(r["n_converged"] for r in shape + area + classes)
+    n_all = sum(r.get("n_profiles", r.get("n_edges", 0)) for r in shape + area + classes)
+    ctx.notes.append(f"{n_ok} of {n_all} barrier profiles converged "
+                     f"({100 * n_ok / max(1, n_all):.1f}%; max |F| < 1e-13 or its rounding "
+                     "floor, or the energy stall criterion); the others are left out of "
+                     "the means")
+    return _checks(shape, area, corr, Scale(p["n_cells"], p["edges"], unit="edges"))
+
+
+def dp_excess_table(ctx: Context) -> list[dict] | None:
+    """Rows (``Delta``, ``dp_excess``, ``dp_excess_sem``) of the shape-mixtures study in the
+    same output folder, or None (with a note) when it has not been run."""
+    import csv
+
+    path = ctx.root / DP_STUDY / "summary.csv"
+    if not path.exists():
+        ctx.notes.append(f"Fig. 5c needs DP_f: run `vertexmix reproduce {DP_STUDY} --scale "
+                         f"{ctx.scale}` into the same --out first ({path} is missing)")
+        return None
+    with open(path, newline="") as fh:
+        rows = [r for r in csv.DictReader(fh) if r.get("Delta") not in (None, "")]
+    return [{"delta": float(r["Delta"]), "dp_excess": float(r["dp_excess"]),
+             "dp_excess_sem": float(r["dp_excess_sem"])} for r in rows]
+
+
+def correlation(x, y, x_se, y_se, *, draws: int = MC_DRAWS, seed: int = 0
+                ) -> tuple[float, float]:
+    """Pearson ``r`` of the points ``(x, y)`` and its standard error: the spread of ``r``
+    over ``draws`` redraws of every point within its Gaussian errors (NaN below 3 points)."""
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    if x.size < 3 or np.ptp(x) == 0 or np.ptp(y) == 0:
+        return float("nan"), float("nan")
+    r = float(np.corrcoef(x, y)[0, 1])
+    rng = np.random.default_rng(seed)
+    xs = x + rng.standard_normal((draws, x.size)) * np.nan_to_num(np.asarray(x_se, float))
+    ys = y + rng.standard_normal((draws, y.size)) * np.nan_to_num(np.asarray(y_se, float))
+    xc = xs - xs.mean(axis=1, keepdims=True)
+    yc = ys - ys.mean(axis=1, keepdims=True)
+    rs = (xc * yc).sum(axis=1) / np.sqrt((xc**2).sum(axis=1) * (yc**2).sum(axis=1))
+    return r, float(np.nanstd(rs, ddof=1))
+
+
+def _fig5c(ctx: Context, shape: list[dict]) -> dict | None:
+    """Fig. 5c at s_av = 3.85: table, figure and the correlation (None without DP_f)."""
+    dp = dp_excess_table(ctx)
+    sel = sorted((r for r in shape if abs(r["s_av"] - 3.85) < 1e-9), key=lambda r: r["delta"])
+    if dp is None or not sel:
+        return None
+    dp.sort(key=lambda r: r["delta"])
+    dx = np.array([r["delta"] for r in dp])
+    inside = [r for r in sel if dx[0] <= r["delta"] <= dx[-1]]
+    rows = []
+    for r in inside:  # linear interpolation of DP_f and of its error between grid points
+        k = min(max(int(np.searchsorted(dx, r["delta"])), 1), dx.size - 1)
+        u = (r["delta"] - dx[k - 1]) / (dx[k] - dx[k - 1])
+        lo, hi = dp[k - 1], dp[k]
+        rows.append({"delta": r["delta"], "delta_eb": r["delta_eb"], "delta_eb_se": r["se"],
+                     "dp_excess": (1 - u) * lo["dp_excess"] + u * hi["dp_excess"],
+                     "dp_excess_sem": float(np.hypot((1 - u) * lo["dp_excess_sem"],
+                                                     u * hi["dp_excess_sem"]))})
+    ctx.table("fig5c", rows)
+    r, r_se = correlation([q["dp_excess"] for q in rows], [q["delta_eb"] for q in rows],
+                          [q["dp_excess_sem"] for q in rows], [q["delta_eb_se"] for q in rows])
+    fig, axes = plt_figure(1, 1, width=5.2, height=3.8)
+    ax = axes[0, 0]
+    ax.errorbar(dx, [q["dp_excess"] for q in dp], yerr=[q["dp_excess_sem"] for q in dp],
+                color="k", marker="o", ms=5, capsize=3, label="DP_f - dp_random (shape mixtures)")
+    ax.errorbar([q["delta"] for q in rows], [q["dp_excess"] for q in rows],
+                yerr=[q["dp_excess_sem"] for q in rows], color="0.5", marker="o", ms=3,
+                ls="none", capsize=2, label="interpolated to the barrier Deltas")
+    ax.set_xlabel("shape disparity Delta (s_av = 3.85)")
+    ax.set_ylabel("DP_f - dp_random")
+    ax.axhline(0.0, color="0.6", lw=0.5)
+    tw = ax.twinx()
+    tw.errorbar([q["delta"] for q in sel], [q["delta_eb"] for q in sel],
+                yerr=[q["se"] for q in sel], color="maroon", marker="^", ms=5, capsize=3,
+                label="delta E_b")
+    tw.set_ylabel("delta E_b = E_b(+Delta) - E_b(-Delta)", color="maroon")
+    h1, l1 = ax.get_legend_handles_labels()
+    h2, l2 = tw.get_legend_handles_labels()
+    ax.legend(h1 + h2, l1 + l2, fontsize=6, loc="upper left")
+    ax.set_title(f"Fig. 5c: correlation r = {fmt(r, r_se)} over {len(rows)} Deltas", fontsize=9)
+    fig.tight_layout()
+    ctx.figure(fig, "fig5c")
+    return {"r": r, "r_se": r_se, "n": len(rows), "rows": rows}
 
 
 def _plot(ctx, shape, area, classes) -> None:
@@ -122,10 +239,9 @@ def _plot(ctx, shape, area, classes) -> None:
     ctx.figure(fig, "t1_barriers")
 
 
-def _checks(shape, area) -> list[Check]:
+def _checks(shape, area, corr, scale: Scale) -> list[Check]:
     d_max = max(r["delta"] for r in shape)
     top = [r for r in shape if r["delta"] == d_max]
-    mean_eb = [(r["delta"], 0.5 * (r["eb_plus"] + r["eb_minus"])) for r in shape]
     s_lo, s_hi = min(r["s_av"] for r in shape), max(r["s_av"] for r in shape)
     lo = next(r for r in top if r["s_av"] == s_lo)
     hi = next(r for r in top if r["s_av"] == s_hi)
@@ -133,28 +249,42 @@ def _checks(shape, area) -> list[Check]:
     atop = [r for r in area if r["alpha"] == a_max]
     mid = min(top, key=lambda r: abs(r["s_av"] - 3.85))
     amid = min(atop, key=lambda r: abs(r["s0"] - 3.85))
+    mean_eb = [0.5 * (r["eb_plus"] + r["eb_minus"]) for r in shape]
+    mean_se = [0.5 * combined_se(r["se_plus"], r["se_minus"]) for r in shape]
     out = [
-        check(f"stiffer clusters are harder to invade: delta E_b > 0 at Delta = {d_max:g} for "
-              "every s_av", all(r["delta_eb"] > 0 for r in top),
-              "delta E_b: " + ", ".join(f"s_av {r['s_av']:g}: {fmt(r['delta_eb'], r['se'])}"
-                                        for r in top)),
-        check("barriers grow with |Delta_s|", trend(*zip(*mean_eb, strict=True)) > 0
-              if len({d for d, _ in mean_eb}) > 1 else None,
-              f"slope of the mean of E_b(+-Delta) on Delta: "
-              f"{fmt(trend(*zip(*mean_eb, strict=True)))}"),
-        check("the asymmetry is largest at low s_av (near jamming)",
-              lo["delta_eb"] > hi["delta_eb"] if s_lo != s_hi else None,
-              f"delta E_b(Delta = {d_max:g}): s_av {s_lo:g}: {fmt(lo['delta_eb'])}, "
-              f"s_av {s_hi:g}: {fmt(hi['delta_eb'])}"),
-        check(f"large-cell clusters are harder to invade: delta E_b(alpha = {a_max:g}) > 0",
-              all(r["delta_eb"] > 0 for r in atop),
-              "delta E_b: " + ", ".join(f"s0 {r['s0']:g}: {fmt(r['delta_eb'], r['se'])}"
-                                        for r in atop)),
-        check("area delta E_b is much smaller than shape delta E_b (s0 = 3.85)",
-              abs(amid["delta_eb"]) < abs(mid["delta_eb"]),
-              f"|delta E_b| area (alpha {a_max:g}) {fmt(abs(amid['delta_eb']))} vs shape "
-              f"(Delta {d_max:g}) {fmt(abs(mid['delta_eb']))}"),
+        every(f"stiffer clusters are harder to invade: delta E_b > 0 at Delta = {d_max:g} for "
+              "every s_av",
+              [significance(f"s_av {r['s_av']:g}", r["delta_eb"], r["se"], "delta E_b",
+                            scale=scale) for r in top]),
+        trend_check("barriers grow with |Delta_s|", [r["delta"] for r in shape], mean_eb,
+                    mean_se, +1, "mean of E_b(+Delta) and E_b(-Delta) on Delta, every s_av",
+                    scale=scale),
+        significance("the asymmetry is largest at low s_av (near jamming)",
+                     lo["delta_eb"] - hi["delta_eb"], combined_se(lo["se"], hi["se"]),
+                     f"delta E_b(Delta = {d_max:g}): s_av {s_lo:g}: "
+                     f"{fmt(lo['delta_eb'], lo['se'])}, s_av {s_hi:g}: "
+                     f"{fmt(hi['delta_eb'], hi['se'])}", scale=scale)
+        if s_lo != s_hi else Check("the asymmetry is largest at low s_av (near jamming)", None,
+                                   "one s_av only"),
+        every(f"large-cell clusters are harder to invade: delta E_b(alpha = {a_max:g}) > 0",
+              [significance(f"s0 {r['s0']:g}", r["delta_eb"], r["se"], "delta E_b",
+                            scale=scale) for r in atop]),
+        significance("area delta E_b is much smaller than shape delta E_b (s0 = 3.85)",
+                     abs(mid["delta_eb"]) - abs(amid["delta_eb"]),
+                     combined_se(mid["se"], amid["se"]),
+                     f"|delta E_b| shape (Delta {d_max:g}) {fmt(abs(mid['delta_eb']), mid['se'])}"
+                     f" vs area (alpha {a_max:g}) {fmt(abs(amid['delta_eb']), amid['se'])}",
+                     scale=scale),
     ]
+    claim = "Fig. 5c: delta E_b(Delta) and DP_f(Delta) - dp_random are positively correlated"
+    if corr is None:
+        out.append(Check(claim, None, "no DP_f table (run shape-mixtures first)"))
+    else:
+        listing = ", ".join(f"{q['delta']:g}: dE_b {fmt(q['delta_eb'], q['delta_eb_se'])}, "
+                            f"DP {fmt(q['dp_excess'], q['dp_excess_sem'])}" for q in corr["rows"])
+        out.append(significance(claim, corr["r"], corr["r_se"],
+                                f"Pearson r over {corr['n']} Deltas ({listing})",
+                                scale=scale))
     return out
 
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .base import Check, Context, Study, check, fmt
+from .base import Check, Context, Scale, Study, combined_se, fmt, significance
 
 PAPER = {"n_cells": 900, "realizations": 1, "s_av": 3.85, "delta": 0.4, "ka_delta": 100.0,
          "alpha": 2.5, "ka_alpha": 1.0}
@@ -50,19 +50,42 @@ def compute(ctx: Context) -> list[Check]:
         tension.save_tension_figure(shown, model, path)
         ctx.files.append(path.name)
     ctx.table("tension_summary", rows)
+    n_ok = sum(bool(r["converged"]) for r in rows)
+    ctx.notes.append(f"{n_ok} of {len(rows)} FIRE minima converged; unconverged ones are "
+                     "left out of the checks")
     for label in cases:
         for scheme in ("sorted", "mixed"):
-            sel = [r for r in rows if r["mixture"] == label and r["state"] == scheme]
-            het = float(np.mean([r["mean_heterotypic"] for r in sel]))
-            h0, h1 = (float(np.mean([r[f"mean_homotypic_type{b}"] for r in sel])) for b in (0, 1))
-            hom = float(np.mean([r["mean_homotypic"] for r in sel]))
-            checks.append(check(f"{label}, {scheme}: mean heterotypic tension <= mean "
-                                "homotypic tension (no emergent line tension)",
-                                het <= hom if np.isfinite(het) and np.isfinite(hom) else None,
-                                f"heterotypic {fmt(het)} vs homotypic {fmt(hom)} "
-                                f"(type 0: {fmt(h0)}, type 1: {fmt(h1)}"
-                                f"; {sel[0]['n_heterotypic']} heterotypic edges)"))
+            sel = [r for r in rows if r["mixture"] == label and r["state"] == scheme
+                   and r["converged"]]
+            claim = (f"{label}, {scheme}: mean heterotypic tension <= mean homotypic tension "
+                     "(no emergent line tension)")
+            if not sel:
+                checks.append(Check(claim, None, "no converged minimum"))
+                continue
+            het, het_se = _pooled(sel, "heterotypic")
+            hom, hom_se = _pooled(sel, "homotypic")
+            h0, h1 = (_pooled(sel, f"homotypic_type{b}")[0] for b in (0, 1))
+            checks.append(significance(
+                claim, hom - het, combined_se(het_se, hom_se),
+                f"heterotypic {fmt(het, het_se)} vs homotypic {fmt(hom, hom_se)} (type 0: "
+                f"{fmt(h0)}, type 1: {fmt(h1)}; {sum(r['n_heterotypic'] for r in sel)} "
+                "heterotypic edges; errors: standard errors over edges)",
+                scale=Scale(int(ctx.params["n_cells"]), len(sel), unit="tilings")))
     return checks
+
+
+def _pooled(rows: list[dict], group: str) -> tuple[float, float]:
+    """Mean tension of ``group`` over the edges of ``rows`` and its standard error
+    (``std / sqrt(n)`` over edges; neighbouring edges are correlated, so it is a lower
+    bound)."""
+    n = np.array([r[f"n_{group}"] for r in rows], dtype=float)
+    m = np.array([r[f"mean_{group}"] for r in rows], dtype=float)
+    sd = np.array([r[f"std_{group}"] for r in rows], dtype=float)
+    if n.sum() < 2:
+        return float("nan"), float("nan")
+    mean = float(np.sum(n * m) / n.sum())
+    var = float(np.sum(n * (sd**2 + (m - mean) ** 2)) / n.sum())
+    return mean, float(np.sqrt(var / n.sum()))
 
 
 STUDY = Study("tension-maps", "Fig. S4, S5",
