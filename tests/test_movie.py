@@ -68,6 +68,31 @@ def test_colour_scale_is_fixed_and_bad_requests_are_refused(traj, tmp_path):
     assert not (tmp_path / "m.gif").exists()
 
 
+@pytest.mark.parametrize("flag", ["--fps", "--width"])
+@pytest.mark.parametrize("value", ["inf", "nan", "1e-9", "100000"])
+def test_fps_and_width_are_bounded(traj, tmp_path, capsys, flag, value):
+    out = tmp_path / "m.gif"
+    with pytest.raises(SystemExit) as exc:  # argparse's usage error
+        main(["movie", str(traj), "--out", str(out), flag, value])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and flag in err[0]
+    with pytest.raises(ConfigError, match=flag):
+        write_movie(traj, out, **{flag[2:]: float(value)})
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("color_by", ["type", "local_dp"])
+def test_range_is_refused_where_the_scale_is_not_free(traj, tmp_path, capsys, color_by):
+    out = tmp_path / "m.gif"
+    with pytest.raises(ConfigError, match=f"--range: .*--color-by {color_by}"):
+        write_movie(traj, out, color_by=color_by, value_range=(0.0, 0.5))
+    assert main(["movie", str(traj), "--out", str(out), "--color-by", color_by,
+                 "--range", "0", "0.5"]) == 2
+    assert "--range" in capsys.readouterr().err
+    assert not out.exists()
+
+
 def test_a_missing_imageio_is_one_line_naming_the_extra(traj, tmp_path, monkeypatch, capsys):
     monkeypatch.setitem(__import__("sys").modules, "imageio.v3", None)
     assert main(["movie", str(traj), "--out", str(tmp_path / "m.gif")]) == 2

@@ -6,48 +6,69 @@ Colourings (``color_by``):
 * ``type``: the type colours of :mod:`vertexmix.plot` (type 0 yellow, type 1 blue);
 * ``q``: shape index ``q_c = P_c / sqrt(A_c)`` (viridis);
 * ``area``: cell area ``A_c`` in units of <A0> (viridis);
-* ``local_dp``: ``DP_c = 2 (N_s/N_t - 1/2)`` (paper eq. 3 before the average; coolwarm,
-  fixed range [-1, 1]).
+* ``local_dp``: ``DP_c = 2 (N_s/N_t - 1/2)`` (paper eq. 3 before the average,
+  :func:`vertexmix.analysis.mixing.local_demixing`; coolwarm, always on [-1, 1], its whole
+  range, so that a colour is the same DP in every movie).
 
 For ``q`` and ``area`` the colour range is fixed over the whole movie, so a colour means
 the same number in every frame: by default the 1st to 99th percentile of the values over
-all selected frames (one extra pass over them), or ``value_range``. Frames are drawn by
-:func:`vertexmix.plot.plot_tissue` on a figure of fixed size (width and height multiples
-of 16 pixels, as H.264 wants), rendered to RGB and written through imageio: ``.gif``
-with its Pillow plugin (no ffmpeg needed), ``.mp4`` with imageio-ffmpeg's ffmpeg binary
-(H.264, ``yuv420p``, so any player opens it). The file is written atomically.
+all selected frames (one extra pass over them), or ``value_range``. ``value_range`` with
+``type`` or ``local_dp`` is refused, not ignored.
+
+Bounds, checked before anything is drawn: ``fps`` in [:data:`FPS_MIN`, :data:`FPS_MAX`]
+(GIF stores each frame's duration in hundredths of a second, in 16 bits: 10 ms to 655 s),
+``width`` and the height it implies in [:data:`WIDTH_MIN`, :data:`WIDTH_MAX`] pixels.
+
+Frames are drawn by :func:`vertexmix.plot.plot_tissue` on a figure of fixed size (width
+and height multiples of 16 pixels, as H.264 wants), rendered to RGB and written through
+imageio: ``.gif`` with its Pillow plugin (no ffmpeg needed), ``.mp4`` with imageio-ffmpeg's
+ffmpeg binary (H.264, ``yuv420p``, so any player opens it). The file is written atomically.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+import os
+from collections.abc import Callable, Iterator
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .errors import ConfigError
+from .validate import real_number, whole_number
+
+if TYPE_CHECKING:
+    from .io import Trajectory
+    from .tissue import Tissue
 
 COLOR_BY = ("type", "q", "area", "local_dp")
+"""The cell colourings (module doc); the CLI's ``--color-by`` choices."""
+RANGED = ("q", "area")
+"""The colourings whose scale ``value_range`` (``--range``) may set."""
+FPS_MIN, FPS_MAX = 0.01, 100.0
+WIDTH_MIN, WIDTH_MAX = 64, 8192
 CMAPS = {"q": "viridis", "area": "viridis", "local_dp": "coolwarm"}
 LABELS = {"q": "shape index q = P / sqrt(A)", "area": "cell area A (<A0>)",
           "local_dp": "local DP_c = 2 (N_s/N_t - 1/2)"}
 SUFFIXES = (".gif", ".mp4")
 
 
-def cell_values(tissue, color_by: str) -> np.ndarray | None:
+def cell_values(tissue: Tissue, color_by: str) -> np.ndarray | None:
     """The per-cell quantity ``color_by`` of ``tissue`` (None for ``type``)."""
     from .analysis.mixing import local_demixing
-    from .geometry import cell_areas_perimeters
+    from .geometry import cell_areas_perimeters, shape_indices
 
     if color_by == "type":
         return None
     if color_by == "local_dp":
         return local_demixing(tissue.cell_types, tissue.cell_neighbor_pairs())
-    areas, perims = cell_areas_perimeters(tissue)
-    return areas if color_by == "area" else perims / np.sqrt(areas)
+    if color_by == "area":
+        return cell_areas_perimeters(tissue)[0]
+    return shape_indices(tissue)
 
 
-def colour_range(traj, chosen, color_by: str) -> tuple[float, float] | None:
+def colour_range(traj: Trajectory, chosen: range, color_by: str
+                 ) -> tuple[float, float] | None:
     """The fixed colour range of the movie (module doc); None for ``type``."""
     if color_by == "type":
         return None
@@ -58,16 +79,27 @@ def colour_range(traj, chosen, color_by: str) -> tuple[float, float] | None:
     return (float(lo), float(hi) if hi > lo else float(lo) + 1e-9)
 
 
-def frame_size(box, width: int) -> tuple[int, int]:
-    """Pixel size ``(width, height)`` of the video, both rounded up to multiples of 16."""
+def frame_size(box: np.ndarray, width: int) -> tuple[int, int]:
+    """Pixel size ``(width, height)`` of the video, both rounded up to multiples of 16.
+
+    The height is ``0.86 width Ly / Lx``: the axes take 0.8 of the width and 0.82 of the
+    height (:func:`render_frames`), and 0.86 (chosen by eye) leaves room for the title and
+    the colour bar or legend of a square box without a wide empty margin.
+    """
     def up(x: float) -> int:
         return int(16 * np.ceil(x / 16))
 
     w = up(width)
-    return w, up(0.86 * w * box[1] / box[0])
+    h = up(0.86 * w * box[1] / box[0])
+    if not WIDTH_MIN <= h <= WIDTH_MAX:
+        raise ConfigError(f"--width: {width} px gives a height of {h} px for this "
+                          f"{box[0]:g} x {box[1]:g} box; the height must be in "
+                          f"[{WIDTH_MIN}, {WIDTH_MAX}]")
+    return w, h
 
 
-def render_frames(traj, chosen, color_by: str, value_range, size: tuple[int, int]
+def render_frames(traj: Trajectory, chosen: range, color_by: str,
+                  value_range: tuple[float, float] | None, size: tuple[int, int]
                   ) -> Iterator[np.ndarray]:
     """Yield one (H, W, 3) uint8 image per frame index in ``chosen``."""
     import matplotlib.pyplot as plt
@@ -95,7 +127,7 @@ def render_frames(traj, chosen, color_by: str, value_range, size: tuple[int, int
         plt.close(fig)
 
 
-def _writer(tmp: Path, suffix: str, fps: float):
+def _writer(tmp: Path, suffix: str, fps: float) -> tuple[object, Callable[[np.ndarray], None]]:
     from .export import require
 
     if suffix == ".gif":
@@ -126,8 +158,9 @@ def _writer(tmp: Path, suffix: str, fps: float):
     return handle, handle.put
 
 
-def write_movie(traj, out, *, color_by: str = "type", frames: str | None = None,
-                fps: float = 10.0, width: int = 720, value_range=None,
+def write_movie(traj: Trajectory | str | os.PathLike, out: str | os.PathLike, *,
+                color_by: str = "type", frames: str | None = None, fps: float = 10.0,
+                width: int = 720, value_range: tuple[float, float] | None = None,
                 progress: bool = False) -> dict:
     """Write the movie of ``traj`` (a :class:`~vertexmix.io.Trajectory` or a path) to
     ``out`` (``.gif`` or ``.mp4``); returns what was written (keys in docs/export.md)."""
@@ -141,16 +174,19 @@ def write_movie(traj, out, *, color_by: str = "type", frames: str | None = None,
         raise ConfigError(f"--out: a movie is .gif or .mp4, got {out.name!r}")
     if color_by not in COLOR_BY:
         raise ConfigError(f"--color-by: expected one of {', '.join(COLOR_BY)}, got {color_by!r}")
-    if not fps > 0:
-        raise ConfigError(f"--fps: must be positive, got {fps}")
-    if width < 64:
-        raise ConfigError(f"--width: at least 64 pixels, got {width}")
-    if value_range is not None and not value_range[1] > value_range[0]:
-        raise ConfigError(f"--range: expected LO < HI, got {value_range}")
+    fps = real_number("--fps", fps, lo=FPS_MIN, hi=FPS_MAX)
+    width = whole_number("--width", width, lo=WIDTH_MIN, hi=WIDTH_MAX)
+    if value_range is not None:
+        if color_by not in RANGED:
+            raise ConfigError(f"--range: sets the colour scale of {' or '.join(RANGED)}; "
+                              f"--color-by {color_by} has "
+                              + ("no scale" if color_by == "type" else "the fixed scale -1 to 1"))
+        lo, hi = (real_number("--range", v) for v in value_range)
+        if not hi > lo:
+            raise ConfigError(f"--range: expected LO < HI, got {lo:g} {hi:g}")
     with opened(traj) as tr:
         chosen = frame_indices(len(tr), frames)
-        crange = (tuple(map(float, value_range)) if value_range is not None and
-                  color_by != "type" else colour_range(tr, chosen, color_by))
+        crange = (lo, hi) if value_range is not None else colour_range(tr, chosen, color_by)
         size = frame_size(tr.box, width)
         bar = Progress(len(chosen), enabled=progress)
         with atomic_path(out) as tmp:

@@ -8,35 +8,45 @@ only imageio; MP4 uses the ffmpeg binary of imageio-ffmpeg. Both come with
 
 from __future__ import annotations
 
+import argparse
 import sys
 
 from .common import add_json_flag, emit
 from .export import add_frames_arg
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction) -> None:
+    from ..movie import COLOR_BY, FPS_MAX, FPS_MIN, WIDTH_MAX, WIDTH_MIN
+    from ..validate import argtype, real_number, whole_number
+
     p = sub.add_parser("movie", help="a trajectory as an MP4 or GIF movie",
-                       description=__doc__.split("\n\n")[0])
+                       description=__doc__.split("\n\n")[0].replace("``", ""))
     p.add_argument("trajectory", metavar="TRAJ.h5", help="a vertexmix trajectory file")
     p.add_argument("--out", required=True, metavar="FILE",
                    help="the movie: .mp4 (H.264, needs imageio-ffmpeg) or .gif")
-    p.add_argument("--color-by", default="type", choices=("type", "q", "area", "local_dp"),
+    p.add_argument("--color-by", default="type", choices=COLOR_BY,
                    help="cell colours: type, shape index q = P/sqrt(A), area, or local DP "
                         "(default type)")
     add_frames_arg(p)
-    p.add_argument("--fps", type=float, default=10.0, metavar="F",
-                   help="frames per second of the movie (default 10)")
-    p.add_argument("--width", type=int, default=720, metavar="PX",
-                   help="width in pixels, rounded up to a multiple of 16 (default 720)")
-    p.add_argument("--range", type=float, nargs=2, default=None, metavar=("LO", "HI"),
+    p.add_argument("--fps", type=argtype(real_number, "--fps", lo=FPS_MIN, hi=FPS_MAX),
+                   default=10.0, metavar="F",
+                   help=f"frames per second of the movie, {FPS_MIN:g} to {FPS_MAX:g} "
+                        "(default 10)")
+    p.add_argument("--width", type=argtype(whole_number, "--width", lo=WIDTH_MIN, hi=WIDTH_MAX),
+                   default=720, metavar="PX",
+                   help=f"width in pixels, {WIDTH_MIN} to {WIDTH_MAX}, rounded up to a "
+                        "multiple of 16 (default 720)")
+    p.add_argument("--range", type=argtype(real_number, "--range"), nargs=2, default=None,
+                   metavar=("LO", "HI"),
                    help="colour scale of q or area (default: 1st to 99th percentile over "
-                        "the frames shown; local DP is always -1 to 1)")
+                        "the frames shown); refused with type, and with local_dp, whose "
+                        "scale is always -1 to 1")
     p.add_argument("--no-progress", action="store_true", help="no progress line on stderr")
     add_json_flag(p)
     p.set_defaults(func=main)
 
 
-def main(args) -> int:
+def main(args: argparse.Namespace) -> int:
     from ..movie import write_movie
 
     summary = write_movie(args.trajectory, args.out, color_by=args.color_by,
