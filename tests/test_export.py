@@ -140,6 +140,26 @@ def test_tyssue_tables_are_consistent_and_give_the_face_areas(traj):
     assert het.any() and np.allclose(edge.line_tension[het], model.gamma)
 
 
+def test_tyssue_needs_the_runs_model(traj):
+    """No silent default model: the model columns are those of the run (bidisperse here)."""
+    pytest.importorskip("pandas")
+    from vertexmix.errors import ConfigError
+
+    with Trajectory(traj) as tr:
+        tissue, model = tr.tissue(-1), tr.model
+    with pytest.raises(TypeError):
+        to_tyssue(tissue)
+    with pytest.raises(ConfigError, match="model is required"):
+        to_tyssue(tissue, None)
+    face = to_tyssue(tissue, model)["face"]
+    types = tissue.cell_types
+    assert np.allclose(face["prefered_perimeter"], model.cell_p0(types))
+    p0 = face["prefered_perimeter"] / np.sqrt(face["prefered_area"])
+    assert np.allclose(p0[types == 0], 3.65) and np.allclose(p0[types == 1], 4.05)
+    areas = vm.cell_areas_perimeters(tissue)[0]
+    assert np.allclose(face["pressure"], -2 * model.ka * (areas - model.cell_a0(types)))
+
+
 def test_csv_tables_and_the_command_line(traj, tmp_path, capsys):
     out = tmp_path / "csv"
     assert main(["export", str(traj), "--format", "csv", "--out", str(out), "--frames=-2:",

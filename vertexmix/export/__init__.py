@@ -25,8 +25,13 @@ from __future__ import annotations
 
 import importlib
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ..errors import ConfigError, VertexmixError
+
+if TYPE_CHECKING:
+    from ..model import VertexModel
+    from ..tissue import Tissue
 
 FORMATS = ("vtk", "xdmf", "gsd", "csv")
 
@@ -72,8 +77,10 @@ def to_csv(traj, out, frames: str | None = None, *, progress: bool = False) -> l
     return write_csv(traj, out, frames, progress=progress)
 
 
-def to_tyssue(tissue, model=None) -> dict:
-    """tyssue's datasets ``{"vert", "edge", "face"}`` of one tissue (:mod:`.tyssue`)."""
+def to_tyssue(tissue: Tissue, model: VertexModel) -> dict:
+    """tyssue's datasets ``{"vert", "edge", "face"}`` of one tissue under ``model``, the
+    run's :class:`~vertexmix.model.VertexModel` (required: the pressures, tensions and
+    tyssue's model columns depend on it) (:mod:`.tyssue`)."""
     from .tyssue import tyssue_datasets
 
     return tyssue_datasets(tissue, model)

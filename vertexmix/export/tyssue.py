@@ -28,22 +28,32 @@ periodic boundaries, ``specs["settings"]["boundaries"] = {"x": [0, Lx], "y": [0,
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
+from ..errors import ConfigError
 from .frames import frame_data
 
+if TYPE_CHECKING:
+    from ..model import VertexModel
+    from ..tissue import Tissue
 
-def tyssue_datasets(tissue, model=None) -> dict:
+
+def tyssue_datasets(tissue: Tissue, model: VertexModel) -> dict:
     """``{"vert", "edge", "face"}`` DataFrames and ``"settings"`` of ``tissue`` (module doc).
 
-    ``model`` (a :class:`~vertexmix.model.VertexModel`, default ``VertexModel()``) gives the
-    pressures, tensions and the tyssue model columns.
+    ``model`` (the run's :class:`~vertexmix.model.VertexModel`, e.g. ``Trajectory.model``)
+    gives the pressures, tensions and the tyssue model columns; it is required, since no
+    default model is the run's.
     """
-    from ..model import VertexModel
     from . import require
 
+    if model is None:
+        raise ConfigError("to_tyssue: model is required (the run's VertexModel, e.g. "
+                          "Trajectory.model): pressures, tensions and the tyssue model "
+                          "columns depend on it")
     pd = require("pandas")
-    model = VertexModel() if model is None else model
     fd = frame_data(tissue, model)
     c, box = fd.cells, fd.box
     n = c["n_sides"]
