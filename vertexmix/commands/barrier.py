@@ -1,8 +1,9 @@
 """``vertexmix barrier tissue|four-cell``: T1 energy barriers.
 
-``barrier tissue --edge K`` shrinks edge K of the relaxed tissue (index into its unique
-edges) to zero; ``barrier tissue --class 00|01 --samples 250`` samples edges of one class
-from fresh random tissues (``--cells``, default 80; or from ``--frame`` only).
+``barrier tissue --edge K`` shrinks edge K of the annealed (``--anneal TIME``) and relaxed
+tissue (index into its unique edges) to zero; ``barrier tissue --class 00|01 --samples 250``
+samples edges of one class from fresh random 50:50 tissues (``--cells``, default 80; or
+from ``--frame`` only), leaving unconverged profiles out of the mean and counting them.
 ``barrier four-cell --s0 X`` (one type) or ``--s0-pair X --s0-other Y`` and
 ``--a0-ratio R`` does the symmetric four-cell cluster; ``--map-s0 LO:HI:N`` or
 ``--map-area LO:HI:N`` draws a barrier map instead.
