@@ -7,8 +7,10 @@ imported) the same kernel runs on the CPU, slowly, which is how the tests check 
 * :class:`Batch`: the replicas' state on the device, :meth:`Batch.advance` steps it;
 * :func:`run_batch`: runs configurations into run folders (trajectories, summaries) with
   checkpoints and resume of the whole batch;
-* :mod:`vertexmix.gpu.kernels` and :mod:`vertexmix.gpu.rng`: the kernel and its Philox
-  random numbers. Design: docs/gpu.md.
+* :mod:`vertexmix.gpu.kernels` (the kernel), :mod:`~vertexmix.gpu.cells` and
+  :mod:`~vertexmix.gpu.t1` (its geometry and T1 device functions), :mod:`~vertexmix.gpu.rng`
+  (Philox random numbers), :mod:`~vertexmix.gpu.sweep` (a sweep's runs in batches).
+  Design: docs/gpu.md.
 """
 
 from numba import cuda

@@ -43,39 +43,28 @@ import math
 import numpy as np
 from numba import cuda, float64, int16, int32
 
-from ..geometry import min_image
 from ..tissue import MAX_SIDES
 from ..topology import T1_NEW_LENGTH_FACTOR
+from .cells import (
+    BAD,
+    MAX_CANDIDATES,
+    NCAND,
+    cell_area_perimeter,
+    device,
+    find,
+    min_image,
+    other_cell,
+    wrap,
+)
 from .rng import normal_pair
+from .t1 import shortest_first, try_t1
 
 VERTS_PER_THREAD = 8
 _SAVED_ROWS = 4 * MAX_SIDES  # the four cell rows of a T1, kept for its undo
-MAX_CANDIDATES = 256
 CANDIDATE_OVERFLOW = -2
 N_PARAMS = 13
 (PARAM_KA, PARAM_KP, PARAM_GAMMA, PARAM_A0, _A0_1, PARAM_P0, _P0_1, PARAM_DT, PARAM_MU,
  PARAM_T, PARAM_LC, PARAM_LX, PARAM_LY) = range(N_PARAMS)
-_NCAND, _BAD = 0, 1  # slots of the shared counters
-
-_device = cuda.jit(device=True, inline=True)
-_min_image = _device(min_image.py_func)
-
-
-@_device
-def _wrap(x, length):
-    """:func:`vertexmix.geometry.wrap` with ``math.floor`` (numba-cuda has no ``np.floor``);
-    the same operations, so the same results."""
-    if x >= length:
-        x -= length
-        if x >= length:
-            x -= length * math.floor(x / length)
-    elif x < 0.0:
-        x += length
-        if x < 0.0:
-            x -= length * math.floor(x / length)
-        if x >= length:
-            x = 0.0
-    return x
 
 
 def shared_bytes(n_vertices: int, n_cells: int, max_sides: int) -> int:
@@ -85,209 +74,7 @@ def shared_bytes(n_vertices: int, n_cells: int, max_sides: int) -> int:
             + 2 * (n_cells * max_sides + 3 * n_vertices + 2 * n_cells))
 
 
-@_device
-def _cell_area_perimeter(c, pos, cv, nverts, ms, lx, ly, l_c, cand, counters, collect):
-    """Area and perimeter of cell ``c`` (the CPU engine's operations, in its order); with
-    ``collect``, append its edges shorter than ``l_c`` to ``cand``."""
-    n = nverts[c]
-    base = c * ms
-    area = 0.0
-    perim = 0.0
-    x = 0.0
-    y = 0.0
-    v = cv[base]
-    for k in range(n):
-        if k + 1 < n:
-            w = cv[base + k + 1]
-            xn = x + _min_image(pos[2 * w] - pos[2 * v], lx)
-            yn = y + _min_image(pos[2 * w + 1] - pos[2 * v + 1], ly)
-        else:
-            w = cv[base]
-            xn = 0.0
-            yn = 0.0
-        dx = xn - x
-        dy = yn - y
-        area += x * yn - xn * y
-        length = math.sqrt(dx * dx + dy * dy)
-        perim += length
-        if collect and length < l_c and v < w:
-            m = cuda.atomic.add(counters, _NCAND, 1)
-            if m < MAX_CANDIDATES:
-                cand[m] = base + k
-        x = xn
-        y = yn
-        v = w
-    return 0.5 * area, perim
-
-
-@_device
-def _shortest_first(cand, lengths, n, pos, cv, nverts, ms, lx, ly):
-    """:func:`vertexmix.topology.shortest_first` on the shared arrays: the candidates by
-    squared length, equal lengths by code (so the atomics' order does not matter)."""
-    for m in range(n):
-        c = cand[m] // ms
-        k = cand[m] % ms
-        i = cv[c * ms + k]
-        j = cv[c * ms + (k + 1) % nverts[c]]
-        dx = _min_image(pos[2 * j] - pos[2 * i], lx)
-        dy = _min_image(pos[2 * j + 1] - pos[2 * i + 1], ly)
-        lengths[m] = dx * dx + dy * dy
-    for m in range(1, n):
-        code = cand[m]
-        length = lengths[m]
-        q = m - 1
-        while q >= 0 and (lengths[q] > length or (lengths[q] == length and cand[q] > code)):
-            cand[q + 1] = cand[q]
-            lengths[q + 1] = lengths[q]
-            q -= 1
-        cand[q + 1] = code
-        lengths[q + 1] = length
-
-
-@_device
-def _signed_area(c, pos, cv, nverts, ms, lx, ly):
-    """:func:`vertexmix.geometry.signed_area` on the shared arrays."""
-    base = c * ms
-    x = 0.0
-    y = 0.0
-    a = 0.0
-    for k in range(1, nverts[c]):
-        v = cv[base + k]
-        w = cv[base + k - 1]
-        nx = x + _min_image(pos[2 * v] - pos[2 * w], lx)
-        ny = y + _min_image(pos[2 * v + 1] - pos[2 * w + 1], ly)
-        a += x * ny - nx * y
-        x = nx
-        y = ny
-    return 0.5 * a
-
-
-@_device
-def _other_cell(vc, i, j, c):
-    """:func:`vertexmix.energy.other_cell` on the shared arrays."""
-    for a in range(3):
-        ca = vc[3 * i + a]
-        if ca == c or ca < 0:
-            continue
-        for b in range(3):
-            if vc[3 * j + b] == ca:
-                return ca
-    return -1
-
-
-@_device
-def _third_cell(vc, v, c1, c2):
-    for a in range(3):
-        x = vc[3 * v + a]
-        if x != c1 and x != c2:
-            return x
-    return -1
-
-
-@_device
-def _find(cv, nverts, ms, c, v):
-    for k in range(nverts[c]):
-        if cv[c * ms + k] == v:
-            return k
-    return -1
-
-
-@_device
-def _remove(cv, nverts, ms, c, v):
-    """Remove vertex ``v`` from cell ``c``'s list."""
-    k = _find(cv, nverts, ms, c, v)
-    n = nverts[c]
-    for m in range(k, n - 1):
-        cv[c * ms + m] = cv[c * ms + m + 1]
-    cv[c * ms + n - 1] = -1
-    nverts[c] = n - 1
-
-
-@_device
-def _insert_before(cv, nverts, ms, c, before, v):
-    """Insert vertex ``v`` into cell ``c``'s list just before vertex ``before``."""
-    k = _find(cv, nverts, ms, c, before)
-    n = nverts[c]
-    for m in range(n, k, -1):
-        cv[c * ms + m] = cv[c * ms + m - 1]
-    cv[c * ms + k] = v
-    nverts[c] = n + 1
-
-
-@_device
-def _replace(vc, v, old, new):
-    for a in range(3):
-        if vc[3 * v + a] == old:
-            vc[3 * v + a] = new
-            return
-
-
-@_device
-def _try_t1(candidate, step, pos, cv, nverts, vc, stamps, ms, lx, ly, new_length, saved):
-    """:func:`vertexmix.topology.t1_cells` and :func:`~vertexmix.topology.t1_execute` on
-    the shared arrays; returns ``(U, D, L, R)`` of a T1 done, or ``U = -1``."""
-    u = candidate // ms
-    if stamps[u] == step:  # the CPU rejects this case too, after reading u's changed row
-        return -1, -1, -1, -1
-    k = candidate % ms
-    nu = nverts[u]
-    i = cv[u * ms + k]
-    j = cv[u * ms + (k + 1) % nu]
-    d = _other_cell(vc, i, j, u)
-    left = _third_cell(vc, i, u, d) if d >= 0 else -1
-    right = _third_cell(vc, j, u, d) if d >= 0 else -1
-    if d < 0 or left < 0 or right < 0 or left == right:
-        return -1, -1, -1, -1
-    if stamps[d] == step or stamps[left] == step or stamps[right] == step:
-        return -1, -1, -1, -1
-    if nu <= 3 or nverts[d] <= 3 or nverts[left] >= ms or nverts[right] >= ms:
-        return -1, -1, -1, -1
-    for q in range(4):
-        c = u if q == 0 else (d if q == 1 else (left if q == 2 else right))
-        for m in range(ms):
-            saved[q * ms + m] = cv[c * ms + m]
-    nu0, nd0, nl0, nr0 = nverts[u], nverts[d], nverts[left], nverts[right]
-    xi, yi, xj, yj = pos[2 * i], pos[2 * i + 1], pos[2 * j], pos[2 * j + 1]
-    # geometry: rotate the edge by pi/2 about its midpoint; i moves towards U
-    dx = _min_image(xj - xi, lx)
-    dy = _min_image(yj - yi, ly)
-    length = math.sqrt(dx * dx + dy * dy)
-    if length == 0.0:
-        dx, dy, length = 1.0, 0.0, 1.0
-    mx = xi + 0.5 * dx
-    my = yi + 0.5 * dy
-    nx = -dy / length * 0.5 * new_length
-    ny = dx / length * 0.5 * new_length
-    pos[2 * i] = _wrap(mx + nx, lx)
-    pos[2 * i + 1] = _wrap(my + ny, ly)
-    pos[2 * j] = _wrap(mx - nx, lx)
-    pos[2 * j + 1] = _wrap(my - ny, ly)
-    # topology: U loses j, D loses i, L gains j before i, R gains i before j
-    _remove(cv, nverts, ms, u, j)
-    _remove(cv, nverts, ms, d, i)
-    _insert_before(cv, nverts, ms, left, i, j)
-    _insert_before(cv, nverts, ms, right, j, i)
-    _replace(vc, i, d, right)
-    _replace(vc, j, u, left)
-    ok = True
-    for q in range(4):
-        c = u if q == 0 else (d if q == 1 else (left if q == 2 else right))
-        if _signed_area(c, pos, cv, nverts, ms, lx, ly) <= 0.0:
-            ok = False
-    if ok:
-        return u, d, left, right
-    for q in range(4):
-        c = u if q == 0 else (d if q == 1 else (left if q == 2 else right))
-        for m in range(ms):
-            cv[c * ms + m] = saved[q * ms + m]
-    nverts[u], nverts[d], nverts[left], nverts[right] = nu0, nd0, nl0, nr0
-    _replace(vc, i, right, d)
-    _replace(vc, j, left, u)
-    pos[2 * i], pos[2 * i + 1], pos[2 * j], pos[2 * j + 1] = xi, yi, xj, yj
-    return -1, -1, -1, -1
-
-
-@_device
+@device
 def _vertex_force(v, pos, cv, nverts, vc, types, area, perim, prm, ms, lx, ly):
     """``F_v = -dE/dr_v``: the shares of :func:`vertexmix.energy.add_cell_forces` of the
     three cells of ``v``, in ``vertex_cells`` order."""
@@ -301,13 +88,13 @@ def _vertex_force(v, pos, cv, nverts, vc, types, area, perim, prm, ms, lx, ly):
     for a in range(3):
         c = vc[3 * v + a]
         n = nverts[c]
-        k = _find(cv, nverts, ms, c, v)
+        k = find(cv, nverts, ms, c, v)
         vn = cv[c * ms + (k + 1 if k + 1 < n else 0)]
         vp = cv[c * ms + (k - 1 if k > 0 else n - 1)]
-        dxn = _min_image(pos[2 * vn] - x, lx)  # edge v -> next
-        dyn = _min_image(pos[2 * vn + 1] - y, ly)
-        dxp = _min_image(x - pos[2 * vp], lx)  # edge previous -> v
-        dyp = _min_image(y - pos[2 * vp + 1], ly)
+        dxn = min_image(pos[2 * vn] - x, lx)  # edge v -> next
+        dyn = min_image(pos[2 * vn + 1] - y, ly)
+        dxp = min_image(x - pos[2 * vp], lx)  # edge previous -> v
+        dyp = min_image(y - pos[2 * vp + 1], ly)
         ln = math.sqrt(dxn * dxn + dyn * dyn)
         lp = math.sqrt(dxp * dxp + dyp * dyp)
         uxn = dxn / ln
@@ -320,11 +107,11 @@ def _vertex_force(v, pos, cv, nverts, vc, types, area, perim, prm, ms, lx, ly):
         fx -= ca * (dyn + dyp) + cp * (uxp - uxn)
         fy -= ca * (-dxp - dxn) + cp * (uyp - uyn)
         if half_gamma != 0.0:
-            o = _other_cell(vc, v, vn, c)
+            o = other_cell(vc, v, vn, c)
             if o >= 0 and types[o] != tc:
                 fx += half_gamma * uxn
                 fy += half_gamma * uyn
-            o = _other_cell(vc, vp, v, c)
+            o = other_cell(vc, vp, v, c)
             if o >= 0 and types[o] != tc:
                 fx -= half_gamma * uxp
                 fy -= half_gamma * uyp
@@ -374,8 +161,8 @@ def brownian_batch(pos_g, cv_g, nverts_g, vc_g, types_g, params_g, keys_g, activ
         for m in range(ms):
             cv[c * ms + m] = cv_g[b, c, m]
     if t == 0:
-        counters[_NCAND] = 0
-        counters[_BAD] = nc
+        counters[NCAND] = 0
+        counters[BAD] = nc
     lx = prm[PARAM_LX]
     ly = prm[PARAM_LY]
     l_c = prm[PARAM_LC]
@@ -393,15 +180,15 @@ def brownian_batch(pos_g, cv_g, nverts_g, vc_g, types_g, params_g, keys_g, activ
     s = 0
     while True:
         for c in range(t, nc, nt):
-            a, p = _cell_area_perimeter(c, pos, cv, nverts, ms, lx, ly, l_c, cand, counters,
+            a, p = cell_area_perimeter(c, pos, cv, nverts, ms, lx, ly, l_c, cand, counters,
                                         s < n_steps)
             area[c] = a
             perim[c] = p
             if not (a > 0.0):
-                cuda.atomic.min(counters, _BAD, c)
+                cuda.atomic.min(counters, BAD, c)
         cuda.syncthreads()
-        bad = counters[_BAD]
-        n_cand = counters[_NCAND]
+        bad = counters[BAD]
+        n_cand = counters[NCAND]
         if bad < nc:
             done = s
             code = bad
@@ -414,16 +201,16 @@ def brownian_batch(pos_g, cv_g, nverts_g, vc_g, types_g, params_g, keys_g, activ
             break
         if n_cand > 0:
             if t == 0:
-                _shortest_first(cand, cand_len, n_cand, pos, cv, nverts, ms, lx, ly)
+                shortest_first(cand, cand_len, n_cand, pos, cv, nverts, ms, lx, ly)
                 for m in range(n_cand):
-                    u, d, left, right = _try_t1(cand[m], s, pos, cv, nverts, vc, stamps, ms,
+                    u, d, left, right = try_t1(cand[m], s, pos, cv, nverts, vc, stamps, ms,
                                                 lx, ly, new_length, saved)
                     if u >= 0:
                         t1_done += 1
                         for q in range(4):
                             c = u if q == 0 else (d if q == 1 else (left if q == 2 else right))
                             stamps[c] = s
-                            a, p = _cell_area_perimeter(c, pos, cv, nverts, ms, lx, ly, l_c,
+                            a, p = cell_area_perimeter(c, pos, cv, nverts, ms, lx, ly, l_c,
                                                         cand, counters, False)
                             area[c] = a
                             perim[c] = p
@@ -443,8 +230,8 @@ def brownian_batch(pos_g, cv_g, nverts_g, vc_g, types_g, params_g, keys_g, activ
                         zx, zy = normal_pair(key, np.uint64(step0 + s), np.uint64(v))
                     x += noise * zx
                     y += noise * zy
-                newx[m] = _wrap(x, lx)
-                newy[m] = _wrap(y, ly)
+                newx[m] = wrap(x, lx)
+                newy[m] = wrap(y, ly)
         cuda.syncthreads()
         for m in range(VERTS_PER_THREAD):
             v = t + m * nt
@@ -452,7 +239,7 @@ def brownian_batch(pos_g, cv_g, nverts_g, vc_g, types_g, params_g, keys_g, activ
                 pos[2 * v] = newx[m]
                 pos[2 * v + 1] = newy[m]
         if t == 0:
-            counters[_NCAND] = 0
+            counters[NCAND] = 0
         cuda.syncthreads()
         s += 1
     for v in range(t, nv, nt):
