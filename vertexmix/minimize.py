@@ -40,8 +40,10 @@ force reported for the held pair is ``max(|F_i + F_j|/2, |Q| / (2 I))``: for
 ``l >= l_rot`` this is the constrained Cartesian force ``(F_i + F_j)/2 +- ((F_j - F_i) . n
 / 2) n`` on each vertex. Forces are undefined at
 ``l = 0`` exactly (the unit vector of a zero-length edge), so ``l = 0`` is realised as
-:data:`ZERO_LENGTH`; the energy differs from the 4-fold vertex by ``O(1e-12)``. T1s are
-never done on the held edge nor on an edge that touches it.
+:data:`ZERO_LENGTH`; the energy differs from the 4-fold vertex by ``O(1e-12)``, and
+there the orientation is no degree of freedom (its torque, ``O(l |F|)``, is left out of
+the dynamics and of the force test). The four-fold vertices of flip-flops are held edges
+of this kind too. T1s are never done on a held edge nor on an edge that touches one.
 """
 
 from __future__ import annotations
