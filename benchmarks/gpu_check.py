@@ -2,6 +2,7 @@
 
     pip install --no-deps -e .                  # numba, numba-cuda, numpy, scipy, h5py only
     python benchmarks/gpu_check.py              # writes $OUT/gpu_check.json (or --out PATH)
+    PYTHONPATH=$PWD python benchmarks/gpu_check.py     # the same without installing
     NUMBA_ENABLE_CUDASIM=1 python benchmarks/gpu_check.py --smoke --out smoke.json
 
 What it does, in order, a few minutes on one H100:
