@@ -1,6 +1,7 @@
 """Energy, T1 count and shape index against time (analyze), and the sweep plots."""
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -37,13 +38,44 @@ def traj(tmp_path_factory):
     return out / "trajectory.h5"
 
 
-def test_analyze_draws_the_time_series(traj, tmp_path, capsys):
+def test_analyze_draws_the_time_series(traj, tmp_path, capsys, monkeypatch):
+    """The curves analyze draws are the trajectory's energy, T1 count and mean q per type."""
+    import vertexmix.atomic as atomic
+
+    drawn, titles, save = {}, {}, atomic.savefig
+
+    def record(fig, path, **kw):
+        drawn[Path(path).name] = [(ln.get_xdata(), ln.get_ydata(), ln.get_label())
+                                  for ln in fig.axes[0].lines]
+        titles[Path(path).name] = fig.axes[0].get_title()
+        save(fig, path, **kw)
+
+    monkeypatch.setattr(atomic, "savefig", record)
     out = tmp_path / "an"
     assert main(["analyze", str(traj), "--out", str(out), "--json"]) == 0
     outputs = json.loads(capsys.readouterr().out)["outputs"]
     for name in ("energy.png", "t1_count.png", "shape_index.png"):
         assert name in outputs
         assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    with Trajectory(traj) as tr:
+        t, n, types = tr.times, tr.n_cells, tr.cell_types
+        energy, t1 = tr.energies, tr.t1_counts
+        q = np.array([shape_indices(tr.tissue(i)) for i in range(len(tr))])
+        s0 = tr.model.s0
+    pos = t > 0
+    x, y, _ = drawn["energy.png"][0]
+    assert np.array_equal(x, t[pos]) and np.allclose(y, energy[pos] / n)
+    x, y, _ = drawn["t1_count.png"][0]
+    assert np.array_equal(x, t) and np.allclose(y, t1 / n) and y[-1] > 0
+    rate = (t1[-1] - t1[0]) / n / (t[-1] - t[0])
+    assert f"mean rate {rate:.3g} " in titles["t1_count.png"]
+    assert "whole run" in titles["t1_count.png"]
+    lines = {label: (x, y) for x, y, label in drawn["shape_index.png"]}
+    for b in (0, 1):
+        x, y = lines[f"type {b}"]
+        assert np.array_equal(x, t[pos])
+        assert np.allclose(y, q[pos][:, types == b].mean(axis=1))
+        assert np.allclose(lines[f"s0 of type {b} = {s0[b]:.3g}"][1], s0[b])
 
 
 def test_time_series_are_those_of_the_trajectory(traj):

@@ -4,17 +4,24 @@ per type against time.
 * ``energy``: the total energy ``E`` of eq. 2 stored with every frame, shown per cell
   (``E / N``, energy units);
 * ``t1_count``: the cumulative number of T1 transitions since the start of the run, shown
-  per cell;
+  per cell; the plot's title gives the mean rate over the whole run shown, the transient
+  from the initial tiling included (unlike the rest of ``analyze``, which leaves out the
+  first ``t_eq``), and says so;
 * ``q_type0``, ``q_type1``: the mean observed shape index ``<P_c / sqrt(A_c)>`` over the
   cells of each type (NaN for an absent type), read frame by frame.
 
 Several trajectories form an ensemble, as in ``vertexmix analyze``: mean and standard
 error over the runs, on the frames they share. Each ``plot_*`` draws on ``ax`` (a new
 figure if None) and returns the Axes.
+
+The mean shape index needs every frame's geometry, which ``analyze``'s streaming pass
+(:func:`vertexmix.analysis.trajectory.analyze_trajectory`) does not keep, so
+:func:`timeseries_plots` reads the trajectories a second time.
 """
 
 from __future__ import annotations
 
+import os
 import warnings
 
 import matplotlib
@@ -22,6 +29,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.axes import Axes  # noqa: E402
 
 from .plot_analysis import COLORS, _axes, _band  # noqa: E402
 
@@ -31,14 +39,14 @@ Q_RIGID = 3.81
 SERIES = ("energy", "t1_count", "q_type0", "q_type1")
 
 
-def trajectory_timeseries(path, every: int = 1) -> dict[str, np.ndarray]:
+def trajectory_timeseries(path: str | os.PathLike, every: int = 1) -> dict[str, np.ndarray]:
     """``time, step, energy, t1_count, q_type0, q_type1`` of every ``every``-th frame, plus
     ``n_cells`` and ``s0`` (the model's preferred shape index of each type)."""
     from .geometry import shape_indices
     from .io import Trajectory
+    from .validate import whole_number
 
-    if every < 1:
-        raise ValueError(f"--every: must be >= 1, got {every}")
+    every = whole_number("--every", every, lo=1)
     with Trajectory(path) as tr:
         rows = range(0, len(tr), every)
         types = tr.cell_types
@@ -74,7 +82,7 @@ def _positive(ts: dict) -> np.ndarray:
     return ts["time"] > 0
 
 
-def plot_energy(ts: dict, ax=None):
+def plot_energy(ts: dict, ax: Axes | None = None) -> Axes:
     """Energy per cell ``E/N`` against time (logarithmic time axis, t > 0), +- SE."""
     ax = _axes(ax)
     pos = _positive(ts)
@@ -86,8 +94,9 @@ def plot_energy(ts: dict, ax=None):
     return ax
 
 
-def plot_t1_count(ts: dict, ax=None):
-    """Cumulative T1 transitions per cell against time, +- SE."""
+def plot_t1_count(ts: dict, ax: Axes | None = None) -> Axes:
+    """Cumulative T1 transitions per cell against time, +- SE; the title gives the mean rate
+    over the whole time shown, the start of the run included (module doc)."""
     ax = _axes(ax)
     _band(ax, ts["time"], ts["t1_count"], ts["t1_count_sem"], color="k", marker=".", ms=3)
     ax.set_xlabel("time t")
@@ -95,11 +104,12 @@ def plot_t1_count(ts: dict, ax=None):
     rate = np.nan
     if ts["time"].size > 1 and ts["time"][-1] > ts["time"][0]:
         rate = (ts["t1_count"][-1] - ts["t1_count"][0]) / (ts["time"][-1] - ts["time"][0])
-    ax.set_title(f"T1 count, mean rate {rate:.3g} per cell per unit time")
+    ax.set_title(f"T1 count; mean rate {rate:.3g} per cell per unit time\n"
+                 "over the whole run (the transient before t_eq included)", fontsize=9)
     return ax
 
 
-def plot_shape_index(ts: dict, ax=None):
+def plot_shape_index(ts: dict, ax: Axes | None = None) -> Axes:
     """Mean observed shape index of each type against time (log time, t > 0), with the
     preferred ``s0`` of each type (dashed) and ``q* = 3.81`` (dotted)."""
     ax = _axes(ax)
@@ -120,7 +130,8 @@ def plot_shape_index(ts: dict, ax=None):
     return ax
 
 
-def timeseries_plots(paths, out, every: int = 1) -> list[str]:
+def timeseries_plots(paths: list[str | os.PathLike], out: str | os.PathLike, every: int = 1
+                     ) -> list[str]:
     """Write ``energy.png``, ``t1_count.png`` and ``shape_index.png`` of the trajectories
     ``paths`` (an ensemble) into the folder ``out``; returns the file names."""
     from pathlib import Path
