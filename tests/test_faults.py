@@ -100,6 +100,38 @@ def test_a_claim_is_released_by_death_and_taken_over(tmp_path):
         assert read_owner(out)["pid"] == os.getpid()
 
 
+def test_claims_exclude_each_other_under_contention(tmp_path):
+    """Three processes claim and release one folder 200 times each, as fast as they can:
+    whoever holds the claim must be alone (the lock file is unlinked on release and claimed
+    again at once by another process)."""
+    code = """
+import os, sys, time
+from vertexmix.claim import Claim
+from vertexmix.errors import ClaimError
+folder, mine = sys.argv[1], str(os.getpid())
+held = bad = 0
+for _ in range(200):
+    try:
+        c = Claim(folder)
+    except ClaimError:
+        continue
+    held += 1
+    with open(os.path.join(folder, "holder"), "w") as fh:
+        fh.write(mine)
+    time.sleep(0.0005)
+    with open(os.path.join(folder, "holder")) as fh:
+        bad += fh.read() != mine
+    c.release()
+print(held, bad)
+"""
+    (tmp_path / "f").mkdir()
+    procs = [subprocess.Popen([sys.executable, "-c", code, str(tmp_path / "f")],
+                              stdout=subprocess.PIPE, text=True, env=ENV) for _ in range(3)]
+    results = [tuple(map(int, p.communicate()[0].split())) for p in procs]
+    assert sum(h for h, _ in results) >= 100  # the claims really alternated
+    assert sum(b for _, b in results) == 0, results
+
+
 def test_two_runs_started_on_one_folder_leave_one_intact_run(tmp_path):
     out = tmp_path / "r"
     base = [sys.executable, "-m", "vertexmix.cli", "run", "--out", str(out), "--cells", "36",
