@@ -32,6 +32,17 @@ def traj(tmp_path_factory):
     return path
 
 
+def local_dp_by_hand(tissue) -> np.ndarray:
+    """DP_c = 2 (N_s/N_t - 1/2), counting each cell's neighbours one pair at a time."""
+    types = tissue.cell_types
+    same, total = np.zeros(tissue.n_cells), np.zeros(tissue.n_cells)
+    for a, b in tissue.cell_neighbor_pairs():
+        for c in (a, b):
+            total[c] += 1
+            same[c] += types[a] == types[b]
+    return 2 * (same / total - 0.5)
+
+
 def crosses_boundary(polys, box) -> bool:
     return any(np.any(p < 0) or np.any(p >= box) for p in polys)
 
@@ -55,6 +66,8 @@ def test_vtk_cells_read_back_by_meshio_are_whole_and_have_the_cells_areas(traj, 
     assert np.array_equal(data["type"], tissue.cell_types)
     assert np.allclose(data["perimeter"], perims)
     assert np.allclose(data["shape_index"], perims / np.sqrt(areas))
+    assert np.allclose(data["pressure"], -2 * model.ka * (areas - model.cell_a0(tissue.cell_types)))
+    assert np.allclose(data["local_dp"], local_dp_by_hand(tissue))
     edges = meshio.read(tmp_path / "edges_000004.vtu")
     et = edge_tensions(tissue, model)
     assert np.allclose(edges.cell_data["tension"][0], et.tension)
@@ -169,8 +182,15 @@ def test_csv_tables_and_the_command_line(traj, tmp_path, capsys):
     rows = np.genfromtxt(out / "cells.csv", delimiter=",", names=True)
     assert rows.size == 2 * 36 and set(rows["frame"]) == {3, 4}
     with Trajectory(traj) as tr:
-        assert np.allclose(rows["area"][rows["frame"] == 4],
-                           vm.cell_areas_perimeters(tr.tissue(4))[0], rtol=1e-9)
+        tissue, model = tr.tissue(4), tr.model
+    last = rows[rows["frame"] == 4]
+    areas = vm.cell_areas_perimeters(tissue)[0]
+    assert np.allclose(last["area"], areas, rtol=1e-9)
+    a0 = model.cell_a0(tissue.cell_types)
+    assert np.allclose(last["pressure"], -2 * model.ka * (areas - a0), rtol=1e-8, atol=1e-12)
+    assert np.ptp(last["pressure"]) > 0.01  # not a constant column
+    dp = local_dp_by_hand(tissue)
+    assert np.allclose(last["local_dp"], dp) and len(set(np.round(dp, 6))) > 3
     frames = np.genfromtxt(out / "frames.csv", delimiter=",", names=True)
     assert frames["step"].tolist() == [150, 200]
 
