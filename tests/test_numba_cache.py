@@ -3,6 +3,14 @@
 import os
 import subprocess
 import sys
+import time
+from pathlib import Path
+
+import vertexmix
+
+COMPILE = "from vertexmix.geometry import wrap; assert wrap(1.5, 1.0) == 0.5"
+"""The smallest kernel of vertexmix (a scalar njit), compiled and cached in about 1 s."""
+PACKAGE = Path(vertexmix.__file__).parent
 
 PROBE = ("import os, numba, vertexmix; print(os.environ['NUMBA_CACHE_DIR']); "
          "print(numba.config.CACHE_DIR)")
@@ -38,3 +46,21 @@ def test_numba_imported_first_still_follows(tmp_path):
 def test_a_chosen_folder_is_kept(tmp_path):
     env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "mine"))
     assert _probe(env) == [str(tmp_path / "mine")] * 2
+
+
+def _compiled_into(folder: Path, env: dict) -> None:
+    """Compile a kernel in a subprocess; its cache files are in ``folder``, not the package."""
+    start = time.time() - 1
+    _probe(env, COMPILE)
+    index = list(folder.rglob("geometry.wrap-*.nbi"))
+    assert index and list(folder.rglob("geometry.wrap-*.nbc"))
+    assert not [p for p in PACKAGE.rglob("*.nb[ic]") if p.stat().st_mtime >= start]
+
+
+def test_kernels_are_cached_in_the_chosen_folder(tmp_path):
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "mine"))
+    _compiled_into(tmp_path / "mine", env)
+
+
+def test_kernels_are_cached_in_the_user_cache_folder_by_default(tmp_path):
+    _compiled_into(Path(_expected(tmp_path)), _without_cache_dir(tmp_path))
