@@ -12,9 +12,10 @@ Per unique edge ``e`` (Ne): its vertices ``v0 < v1``, the cells on either side
 ``cell_a < cell_b``, ``length``, the line tension ``tension`` T_e (energy per length,
 :func:`vertexmix.tension.edge_tensions`) and ``heterotypic`` (0/1).
 
-Polygons: the vertices of each cell unwrapped relative to its first vertex by the minimum
-image (:func:`vertexmix.geometry.unwrapped_polygons`), so each cell is one whole polygon;
-the first vertex lies in the box, the others may lie up to one cell size outside it.
+Polygons: the vertices of each cell unwrapped as a chain, each vertex at the minimum image
+of its edge from the one before it, starting from the first vertex
+(:func:`vertexmix.geometry.unwrapped_polygons`), so each cell is one whole polygon; the
+first vertex lies in the box, the others may lie up to one cell size outside it.
 Each polygon has its own copy of its vertices (``point_vertex`` maps them back to the
 shared vertex ids), since a vertex on the boundary has a different unwrapped position in
 each of its cells.
@@ -32,7 +33,7 @@ from ..analysis.mixing import local_demixing
 from ..errors import ConfigError
 from ..geometry import cell_areas_perimeters, cell_centroids, unwrapped_polygons
 from ..io import Trajectory
-from ..tension import cell_pressures, edge_tensions
+from ..tension import _min_image, cell_pressures, edge_tensions
 
 
 @dataclass
@@ -75,8 +76,7 @@ def frame_data(tissue, model, *, index: int = 0, step: int = 0, time: float = 0.
     et = edge_tensions(tissue, model)
     pos, box = tissue.positions, tissue.box
     a = pos[et.vertices[:, 0]]
-    d = pos[et.vertices[:, 1]] - a
-    b = a + d - box * np.round(d / box)
+    b = a + _min_image(pos[et.vertices[:, 1]] - a, box)
     edges = {
         "v0": et.vertices[:, 0].astype(np.int64),
         "v1": et.vertices[:, 1].astype(np.int64),
