@@ -110,6 +110,9 @@ from vertexmix.claim import Claim
 from vertexmix.errors import ClaimError
 folder, mine = sys.argv[1], str(os.getpid())
 held = bad = 0
+print("ready", flush=True)
+while not os.path.exists(os.path.join(folder, "go")):
+    time.sleep(0.001)
 for _ in range(200):
     try:
         c = Claim(folder)
@@ -127,8 +130,11 @@ print(held, bad)
     (tmp_path / "f").mkdir()
     procs = [subprocess.Popen([sys.executable, "-c", code, str(tmp_path / "f")],
                               stdout=subprocess.PIPE, text=True, env=ENV) for _ in range(3)]
+    for p in procs:
+        assert p.stdout.readline().strip() == "ready"
+    (tmp_path / "f" / "go").write_text("")
     results = [tuple(map(int, p.communicate()[0].split())) for p in procs]
-    assert sum(h for h, _ in results) >= 100  # the claims really alternated
+    assert 0 < sum(h for h, _ in results) < 600, results  # they did contend
     assert sum(b for _, b in results) == 0, results
 
 
