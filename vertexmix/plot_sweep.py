@@ -56,7 +56,7 @@ def _values(points: list[dict], quantity: str) -> tuple[np.ndarray, np.ndarray]:
         raise ConfigError(f"--plot-quantity: {quantity!r} is not in the collected points "
                           f"(have: {', '.join(names) or 'none: no run is done'})")
 
-    def num(v):
+    def num(v: object) -> float:
         return float(v) if v not in ("", None) else np.nan
 
     mean = np.array([num(p.get(f"{quantity}.mean")) for p in points])

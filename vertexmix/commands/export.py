@@ -9,12 +9,13 @@ The formats and their files are described in docs/export.md. Needs
 
 from __future__ import annotations
 
+import argparse
 import sys
 
 from .common import add_json_flag, emit
 
 
-def add_frames_arg(parser) -> None:
+def add_frames_arg(parser: argparse.ArgumentParser) -> None:
     """``--frames A:B[:S]`` (a slice of the trajectory's frames, or one frame number)."""
     parser.add_argument("--frames", default=None, metavar="A:B[:S]",
                         help="frames to use: a Python slice of the frame indices (10:, ::5) "
@@ -22,11 +23,11 @@ def add_frames_arg(parser) -> None:
                              "need '=' (--frames=-1) (default: all)")
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction) -> None:
     from ..export import FORMATS
 
     p = sub.add_parser("export", help="write a trajectory as VTK, XDMF, GSD or CSV files",
-                       description=__doc__.split("\n\n")[0])
+                       description=__doc__.split("\n\n")[0].replace("``", ""))
     p.add_argument("trajectory", metavar="TRAJ.h5", help="a vertexmix trajectory file")
     p.add_argument("--format", required=True, choices=FORMATS,
                    help="vtk: .vtu per frame + .pvd series (ParaView); xdmf: XDMF + HDF5 "
@@ -40,7 +41,7 @@ def register(sub) -> None:
     p.set_defaults(func=main)
 
 
-def main(args) -> int:
+def main(args: argparse.Namespace) -> int:
     from ..export import export
     from ..io import Trajectory
 

@@ -24,7 +24,9 @@ drawn whole. The optional dependencies (meshio, gsd, pandas) come with
 from __future__ import annotations
 
 import importlib
+import os
 from pathlib import Path
+from types import ModuleType
 from typing import TYPE_CHECKING
 
 from ..errors import ConfigError, VertexmixError
@@ -32,6 +34,7 @@ from ..errors import ConfigError, VertexmixError
 if TYPE_CHECKING:
     from ..model import VertexModel
     from ..tissue import Tissue
+    from .frames import TrajectoryLike
 
 FORMATS = ("vtk", "xdmf", "gsd", "csv")
 
@@ -40,7 +43,7 @@ class MissingDependencyError(VertexmixError, ImportError):
     """An optional dependency is not installed; the message names the extra that brings it."""
 
 
-def require(module: str, extra: str = "export"):
+def require(module: str, extra: str = "export") -> ModuleType:
     """Import an optional dependency, or fail with one line naming the extra to install."""
     try:
         return importlib.import_module(module)
@@ -49,28 +52,32 @@ def require(module: str, extra: str = "export"):
             f"{module} is needed for this: pip install \"vertexmix[{extra}]\"") from None
 
 
-def to_vtk(traj, out, frames: str | None = None, *, progress: bool = False) -> list[Path]:
+def to_vtk(traj: TrajectoryLike, out: str | os.PathLike, frames: str | None = None, *,
+           progress: bool = False) -> list[Path]:
     """Per-frame VTK (``.vtu``) files of cells and edges plus ``.pvd`` series (:mod:`.vtk`)."""
     from .vtk import write_vtk
 
     return write_vtk(traj, out, frames, progress=progress)
 
 
-def to_xdmf(traj, out, frames: str | None = None, *, progress: bool = False) -> list[Path]:
+def to_xdmf(traj: TrajectoryLike, out: str | os.PathLike, frames: str | None = None, *,
+            progress: bool = False) -> list[Path]:
     """XDMF temporal collections of cells and edges, data in HDF5 (:mod:`.xdmf`)."""
     from .xdmf import write_xdmf
 
     return write_xdmf(traj, out, frames, progress=progress)
 
 
-def to_gsd(traj, out, frames: str | None = None, *, progress: bool = False) -> list[Path]:
+def to_gsd(traj: TrajectoryLike, out: str | os.PathLike, frames: str | None = None, *,
+           progress: bool = False) -> list[Path]:
     """A GSD trajectory (HOOMD schema) of cell centres, vertices and edges (:mod:`.gsd`)."""
     from .gsd import write_gsd
 
     return write_gsd(traj, out, frames, progress=progress)
 
 
-def to_csv(traj, out, frames: str | None = None, *, progress: bool = False) -> list[Path]:
+def to_csv(traj: TrajectoryLike, out: str | os.PathLike, frames: str | None = None, *,
+           progress: bool = False) -> list[Path]:
     """Long-format tables of frames, cells and edges (:mod:`.table`)."""
     from .table import write_csv
 
@@ -89,7 +96,7 @@ def to_tyssue(tissue: Tissue, model: VertexModel) -> dict:
 WRITERS = {"vtk": to_vtk, "xdmf": to_xdmf, "gsd": to_gsd, "csv": to_csv}
 
 
-def export(traj, out, fmt: str, frames: str | None = None, *,
+def export(traj: TrajectoryLike, out: str | os.PathLike, fmt: str, frames: str | None = None, *,
            progress: bool = False) -> list[Path]:
     """Write ``traj`` (a :class:`~vertexmix.io.Trajectory` or a path) into the folder
     ``out`` in format ``fmt`` (one of :data:`FORMATS`); returns the files written."""

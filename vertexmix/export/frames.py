@@ -24,8 +24,10 @@ each of its cells.
 from __future__ import annotations
 
 import contextlib
+import os
 from collections.abc import Iterator
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -34,6 +36,13 @@ from ..errors import ConfigError
 from ..geometry import cell_areas_perimeters, cell_centroids, unwrapped_polygons
 from ..io import Trajectory
 from ..tension import _min_image, cell_pressures, edge_tensions
+
+if TYPE_CHECKING:
+    from ..model import VertexModel
+    from ..tissue import Tissue
+
+TrajectoryLike = Trajectory | str | os.PathLike
+"""What the exporters take: an open :class:`~vertexmix.io.Trajectory` or the path of one."""
 
 
 @dataclass
@@ -55,8 +64,9 @@ class FrameData:
     segments: np.ndarray  # (Ne, 2, 2) edge end points, the second unwrapped from the first
 
 
-def frame_data(tissue, model, *, index: int = 0, step: int = 0, time: float = 0.0,
-               energy: float = float("nan"), t1_count: int = 0) -> FrameData:
+def frame_data(tissue: Tissue, model: VertexModel, *, index: int = 0, step: int = 0,
+               time: float = 0.0, energy: float = float("nan"), t1_count: int = 0
+               ) -> FrameData:
     """Cells, edges and polygons of ``tissue`` under ``model`` (module doc)."""
     areas, perims = cell_areas_perimeters(tissue)
     centres = cell_centroids(tissue)
@@ -122,7 +132,7 @@ def frame_indices(n_frames: int, spec: str | None) -> range:
 
 
 @contextlib.contextmanager
-def opened(traj) -> Iterator[Trajectory]:
+def opened(traj: TrajectoryLike) -> Iterator[Trajectory]:
     """``traj`` itself if it is an open :class:`Trajectory`, else the file it names."""
     if isinstance(traj, Trajectory):
         yield traj

@@ -23,12 +23,17 @@ positions are shifted by ``-L/2``: vertexmix's ``[0, Lx) x [0, Ly)`` becomes
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..atomic import atomic_path
-from .frames import FrameData, iter_frames, opened
+from .frames import FrameData, TrajectoryLike, iter_frames, opened
+
+if TYPE_CHECKING:
+    import gsd.hoomd
 
 PARTICLE_TYPES = ["type0", "type1", "vertex"]
 BOND_TYPES = ["homotypic0", "homotypic1", "heterotypic"]
@@ -36,7 +41,7 @@ VERTEX_DIAMETER = 0.1
 CELL_LOGS = ("area", "perimeter", "shape_index", "pressure", "local_dp")
 
 
-def gsd_frame(fd: FrameData):
+def gsd_frame(fd: FrameData) -> gsd.hoomd.Frame:
     """One frame as a :class:`gsd.hoomd.Frame` (module doc)."""
     from . import require
 
@@ -72,7 +77,8 @@ def gsd_frame(fd: FrameData):
     return frame
 
 
-def write_gsd(traj, out, frames: str | None = None, *, progress: bool = False) -> list[Path]:
+def write_gsd(traj: TrajectoryLike, out: str | os.PathLike, frames: str | None = None, *,
+              progress: bool = False) -> list[Path]:
     """Write the frames ``frames`` of ``traj`` to ``out/trajectory.gsd`` (module doc)."""
     from . import require
 

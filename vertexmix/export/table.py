@@ -15,20 +15,23 @@ all frames are written.
 from __future__ import annotations
 
 import contextlib
+import os
 from pathlib import Path
+from typing import TextIO
 
 from ..atomic import atomic_path
-from .frames import iter_frames, opened
+from .frames import TrajectoryLike, iter_frames, opened
 
 
-def _rows(fh, head: dict, columns: dict[str, list]) -> None:
+def _rows(fh: TextIO, head: dict, columns: dict[str, list]) -> None:
     n = len(next(iter(columns.values())))
     cols = [[v] * n for v in head.values()] + list(columns.values())
     for row in zip(*cols, strict=True):
         fh.write(",".join(f"{v:.10g}" if isinstance(v, float) else str(v) for v in row) + "\n")
 
 
-def write_csv(traj, out, frames: str | None = None, *, progress: bool = False) -> list[Path]:
+def write_csv(traj: TrajectoryLike, out: str | os.PathLike, frames: str | None = None, *,
+              progress: bool = False) -> list[Path]:
     """Write ``frames.csv``, ``cells.csv`` and ``edges.csv`` into ``out`` (module doc)."""
     out = Path(out)
     names = ("frames", "cells", "edges")

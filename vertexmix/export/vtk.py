@@ -12,13 +12,18 @@ atomically; the ``.pvd`` files last, so they only name frames that are complete.
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
+from typing import TYPE_CHECKING
 from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
 from ..atomic import atomic_path, write_text
-from .frames import FrameData, iter_frames, opened
+from .frames import FrameData, TrajectoryLike, iter_frames, opened
+
+if TYPE_CHECKING:
+    import meshio
 
 
 def _xyz(points: np.ndarray) -> np.ndarray:
@@ -37,7 +42,7 @@ def polygon_blocks(fd: FrameData) -> list[tuple[str, np.ndarray]]:
     return blocks
 
 
-def cells_mesh(fd: FrameData):
+def cells_mesh(fd: FrameData) -> meshio.Mesh:
     """The cells of one frame as a :class:`meshio.Mesh`."""
     from . import require
 
@@ -50,7 +55,7 @@ def cells_mesh(fd: FrameData):
                        cell_data=cell_data)
 
 
-def edges_mesh(fd: FrameData):
+def edges_mesh(fd: FrameData) -> meshio.Mesh:
     """The edges of one frame as line segments in a :class:`meshio.Mesh`."""
     from . import require
 
@@ -70,7 +75,8 @@ def _pvd(entries: list[tuple[float, str]]) -> str:
             f"  <Collection>\n{rows}\n  </Collection>\n</VTKFile>\n")
 
 
-def write_vtk(traj, out, frames: str | None = None, *, progress: bool = False) -> list[Path]:
+def write_vtk(traj: TrajectoryLike, out: str | os.PathLike, frames: str | None = None, *,
+              progress: bool = False) -> list[Path]:
     """Write the frames ``frames`` of ``traj`` into ``out`` (module doc); returns the paths."""
     from . import require
 

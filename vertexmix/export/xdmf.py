@@ -16,13 +16,14 @@ Cells keep vertexmix's order and are unwrapped as in :mod:`.vtk`.
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import h5py
 import numpy as np
 
 from ..atomic import atomic_path, write_text
-from .frames import FrameData, iter_frames, opened
+from .frames import FrameData, TrajectoryLike, iter_frames, opened
 
 H5_NAME = "tissue.h5"
 XDMF_POLYGON = 3
@@ -80,7 +81,8 @@ def _store(parent: h5py.Group, key: str, arrays: dict[str, np.ndarray]) -> h5py.
     return g
 
 
-def write_xdmf(traj, out, frames: str | None = None, *, progress: bool = False) -> list[Path]:
+def write_xdmf(traj: TrajectoryLike, out: str | os.PathLike, frames: str | None = None, *,
+               progress: bool = False) -> list[Path]:
     """Write the frames ``frames`` of ``traj`` into ``out`` (module doc); returns the paths."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
