@@ -68,7 +68,8 @@ def _describe(folder: Path, owner: dict | None) -> str:
 
 
 class Claim:
-    """An exclusive claim on ``folder`` (see the module doc); ``release()`` ends it."""
+    """An exclusive claim on ``folder`` (see the module doc); ``release()`` ends it.
+    ``stale_owner`` is the owner a dead process left recorded (``read_owner``), or None."""
 
     def __init__(self, folder: str | os.PathLike, *, create: bool = True) -> None:
         self.folder = Path(folder)
@@ -84,8 +85,7 @@ class Claim:
             raise ClaimError(f"{self.folder}: no such folder")
         self.path = self.folder / LOCK_NAME
         self.stale_owner: dict | None = None
-        self.locked = True
-        self._fd = self._acquire()
+        self._fd: int | None = self._acquire()
 
     def _acquire(self) -> int:
         for _ in range(100):
@@ -98,7 +98,7 @@ class Claim:
                                   f"({exc.strerror}), so nothing stops a second process from "
                                   "writing this folder at the same time", VertexmixWarning,
                                   stacklevel=3)
-                    self.locked = False
+                    os.ftruncate(fd, 0)
                     os.pwrite(fd, _owner_text().encode(), 0)
                     return fd
                 os.close(fd)
@@ -126,10 +126,6 @@ class Claim:
                 return owner
             time.sleep(0.01)
         return None
-
-    @property
-    def held(self) -> bool:
-        return self._fd is not None
 
     def release(self) -> None:
         """Remove the lock file and drop the lock (idempotent)."""
