@@ -10,6 +10,7 @@ import pytest
 import vertexmix as vm
 from vertexmix.cli import main
 from vertexmix.export import MissingDependencyError, export, to_tyssue
+from vertexmix.geometry import unwrapped_polygons
 from vertexmix.io import Trajectory, TrajectoryWriter
 from vertexmix.tension import edge_tensions
 
@@ -41,6 +42,12 @@ def local_dp_by_hand(tissue) -> np.ndarray:
             total[c] += 1
             same[c] += types[a] == types[b]
     return 2 * (same / total - 0.5)
+
+
+def convex_polygon(poly: np.ndarray) -> bool:
+    """Every turn of the counter-clockwise polygon is to the left."""
+    d = np.roll(poly, -1, axis=0) - poly
+    return bool(np.all(d[:, 0] * np.roll(d[:, 1], -1) - d[:, 1] * np.roll(d[:, 0], -1) > 0))
 
 
 def crosses_boundary(polys, box) -> bool:
@@ -215,7 +222,10 @@ def test_vtk_and_xdmf_open_in_vtk_itself(traj, tmp_path):
     export(traj, tmp_path / "vtk", "vtk", frames="-1")
     export(traj, tmp_path / "xdmf", "xdmf")
     with Trajectory(traj) as tr:
-        areas, times = vm.cell_areas_perimeters(tr.tissue(-1))[0], tr.times
+        tissue, times = tr.tissue(-1), tr.times
+    areas = vm.cell_areas_perimeters(tissue)[0]
+    convex = np.array([convex_polygon(p) for p in unwrapped_polygons(tissue)])
+    assert convex.sum() > tissue.n_cells / 2
     r = vtk.vtkXMLUnstructuredGridReader()
     r.SetFileName(str(tmp_path / "vtk" / "cells_000004.vtu"))
     x = vtk.vtkXdmfReader()
@@ -226,10 +236,12 @@ def test_vtk_and_xdmf_open_in_vtk_itself(traj, tmp_path):
     x.UpdateTimeStep(times[-1])
     r.Update()
     for grid in (r.GetOutput(), x.GetOutputDataObject(0)):
-        size = vtk.vtkCellSizeFilter()
+        assert np.allclose(vtk_to_numpy(grid.GetCellData().GetArray("area")), areas)
+        size = vtk.vtkCellSizeFilter()  # ParaView's Cell Size: right for convex cells only
         size.SetInputData(grid)
         size.Update()
-        assert np.allclose(vtk_to_numpy(size.GetOutput().GetCellData().GetArray("Area")), areas)
+        fan = vtk_to_numpy(size.GetOutput().GetCellData().GetArray("Area"))
+        assert np.allclose(fan[convex], areas[convex])
 
 
 @pytest.mark.parametrize("spec, frames", [(None, [0, 1, 2, 3, 4]), ("1:", [1, 2, 3, 4]),
