@@ -24,7 +24,8 @@ than that). A T1 is skipped when ``U`` or ``D`` is a triangle (it would drop bel
 free boundary, and when any of the four cells took part in another T1 in the same step
 (two T1s that share a vertex always share a cell). Candidates are processed shortest edge
 first, so which of two such T1s is done does not depend on how cells and vertices are
-numbered, and a step is deterministic.
+numbered, up to exact ties (two candidates of exactly equal length, as in a symmetric start
+such as a hexagonal tissue, are ordered by their numbering), and a step is deterministic.
 """
 
 from __future__ import annotations
