@@ -398,6 +398,13 @@ def test_unreadable_trajectories_are_named_in_one_line(tmp_path, whole):
         del f["frames"]
     with pytest.raises(TrajectoryError, match="no frames/step dataset"):
         Trajectory(bare)
+    for attr in ("model", "box"):
+        broken = tmp_path / f"no_{attr}.h5"
+        shutil.copy(whole / "trajectory.h5", broken)
+        with h5py.File(broken, "a") as f:
+            del f.attrs[attr]
+        with pytest.raises(TrajectoryError, match=f"no_{attr}.h5: not a complete"):
+            Trajectory(broken)
     bad = tmp_path / "bad.h5"
     shutil.copy(whole / "trajectory.h5", bad)
     with h5py.File(bad, "a") as f:

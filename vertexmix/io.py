@@ -294,11 +294,16 @@ class Trajectory:
         self._n = int(min(g[name].shape[0] for name in FRAME_FIELDS))
         if self._n == 0:
             raise TrajectoryError(f"{self.path}: the trajectory has no frames")
-        self.box = np.asarray(self.file.attrs["box"], dtype=np.float64)
-        self.cell_types = self.file["cell_types"][:]
-        self.model = VertexModel(**json.loads(self.file.attrs["model"]))
-        self.integrator = Brownian(**json.loads(self.file.attrs["integrator"]))
-        self.config = json.loads(self.file.attrs.get("config", "{}"))
+        try:
+            self.box = np.asarray(self.file.attrs["box"], dtype=np.float64)
+            self.cell_types = self.file["cell_types"][:]
+            self.model = VertexModel(**json.loads(self.file.attrs["model"]))
+            self.integrator = Brownian(**json.loads(self.file.attrs["integrator"]))
+            self.config = json.loads(self.file.attrs.get("config", "{}"))
+        except (KeyError, TypeError, ValueError) as exc:  # ConfigError is a ValueError
+            self.close()
+            raise TrajectoryError(f"{self.path}: not a complete vertexmix trajectory "
+                                  f"({type(exc).__name__}: {exc})") from None
 
     def __len__(self) -> int:
         return self._n
