@@ -206,6 +206,11 @@ def test_bad_requests_get_one_line(traj, tmp_path, capsys, monkeypatch):
     assert main(["export", str(traj), "--format", "csv", "--out", str(tmp_path),
                  "--frames", "7"]) == 2
     assert "--frames" in capsys.readouterr().err
+    afile = tmp_path / "afile"
+    afile.write_text("x")
+    assert main(["export", str(traj), "--format", "vtk", "--out", str(afile)]) == 2
+    assert capsys.readouterr().err.strip() == (
+        f"vertexmix: error: --out {afile}: exists and is not a folder")
     monkeypatch.setitem(__import__("sys").modules, "gsd.hoomd", None)
     with pytest.raises(MissingDependencyError, match=r"vertexmix\[export\]"):
         export(traj, tmp_path, "gsd")

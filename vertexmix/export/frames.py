@@ -27,6 +27,7 @@ import contextlib
 import os
 from collections.abc import Iterator
 from dataclasses import dataclass
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -129,6 +130,16 @@ def frame_indices(n_frames: int, spec: str | None) -> range:
     if len(chosen) == 0:
         raise ConfigError(f"--frames: {spec!r} selects no frame of the {n_frames}")
     return chosen
+
+
+def output_folder(out: str | os.PathLike) -> Path:
+    """The export folder ``out``, created if missing; a path that exists and is not a
+    folder is one ``ConfigError`` naming ``--out``."""
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise ConfigError(f"--out {out}: exists and is not a folder")
+    out.mkdir(parents=True, exist_ok=True)
+    return out
 
 
 @contextlib.contextmanager

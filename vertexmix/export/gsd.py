@@ -30,7 +30,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..atomic import atomic_path
-from .frames import FrameData, TrajectoryLike, iter_frames, opened
+from .frames import FrameData, TrajectoryLike, iter_frames, opened, output_folder
 
 if TYPE_CHECKING:
     import gsd.hoomd
@@ -83,8 +83,7 @@ def write_gsd(traj: TrajectoryLike, out: str | os.PathLike, frames: str | None =
     from . import require
 
     hoomd = require("gsd.hoomd")
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = output_folder(out)
     path = out / "trajectory.gsd"
     with opened(traj) as tr, atomic_path(path) as tmp:
         with hoomd.open(name=str(tmp), mode="w") as f:

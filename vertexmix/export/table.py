@@ -20,7 +20,7 @@ from pathlib import Path
 from typing import TextIO
 
 from ..atomic import atomic_path
-from .frames import TrajectoryLike, iter_frames, opened
+from .frames import TrajectoryLike, iter_frames, opened, output_folder
 
 
 def _rows(fh: TextIO, head: dict, columns: dict[str, list]) -> None:
@@ -33,7 +33,7 @@ def _rows(fh: TextIO, head: dict, columns: dict[str, list]) -> None:
 def write_csv(traj: TrajectoryLike, out: str | os.PathLike, frames: str | None = None, *,
               progress: bool = False) -> list[Path]:
     """Write ``frames.csv``, ``cells.csv`` and ``edges.csv`` into ``out`` (module doc)."""
-    out = Path(out)
+    out = output_folder(out)
     names = ("frames", "cells", "edges")
     with opened(traj) as tr, contextlib.ExitStack() as stack:
         fh = {n: stack.enter_context(open(stack.enter_context(atomic_path(out / f"{n}.csv")),

@@ -20,7 +20,7 @@ from xml.sax.saxutils import quoteattr
 import numpy as np
 
 from ..atomic import atomic_path, write_text
-from .frames import FrameData, TrajectoryLike, iter_frames, opened
+from .frames import FrameData, TrajectoryLike, iter_frames, opened, output_folder
 
 if TYPE_CHECKING:
     import meshio
@@ -81,8 +81,7 @@ def write_vtk(traj: TrajectoryLike, out: str | os.PathLike, frames: str | None =
     from . import require
 
     meshio = require("meshio")
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = output_folder(out)
     written: list[Path] = []
     series: dict[str, list[tuple[float, str]]] = {"cells": [], "edges": []}
     with opened(traj) as tr:

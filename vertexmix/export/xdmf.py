@@ -23,7 +23,7 @@ import h5py
 import numpy as np
 
 from ..atomic import atomic_path, write_text
-from .frames import FrameData, TrajectoryLike, iter_frames, opened
+from .frames import FrameData, TrajectoryLike, iter_frames, opened, output_folder
 
 H5_NAME = "tissue.h5"
 XDMF_POLYGON = 3
@@ -84,8 +84,7 @@ def _store(parent: h5py.Group, key: str, arrays: dict[str, np.ndarray]) -> h5py.
 def write_xdmf(traj: TrajectoryLike, out: str | os.PathLike, frames: str | None = None, *,
                progress: bool = False) -> list[Path]:
     """Write the frames ``frames`` of ``traj`` into ``out`` (module doc); returns the paths."""
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = output_folder(out)
     grids: dict[str, list[str]] = {"cells": [], "edges": []}
     with opened(traj) as tr, atomic_path(out / H5_NAME) as tmp, h5py.File(tmp, "w") as f:
         for fd in iter_frames(tr, frames, progress=progress):
