@@ -91,18 +91,30 @@ class SortedMixed:
                 "ratio_mean": float(per.mean()), "ratio_se": per_se}
 
 
+def anneal_sorted_and_mixed(tissue, model, params: Anneal, *, types_seed: int,
+                            noise_seed: int) -> tuple:
+    """``tissue`` with sorted halves and with random 50:50 types (``types_seed``), each
+    annealed (:mod:`vertexmix.anneal`): the sorted one while it stays sorted, the mixed one
+    for as long, with the same noise (so that identical types give the same state
+    exactly). Returns the two :class:`vertexmix.anneal.AnnealResult`."""
+    from .build import assign_types
+
+    a_s = anneal(assign_types(tissue, "sorted"), model, params, seed=noise_seed,
+                 keep_sorted=True)
+    a_m = anneal(assign_types(tissue, "random", seed=types_seed), model,
+                 replace(params, time=a_s.time), seed=noise_seed)
+    return a_s, a_m
+
+
 def _one(args) -> tuple:
     model, n_cells, seed, fire, params = args
-    from .build import assign_types, random_tissue
+    from .build import random_tissue
     from .minimize import minimize
 
     s_tissue, s_types, s_noise = np.random.SeedSequence(seed).generate_state(3)
     t = random_tissue(n_cells, seed=int(s_tissue))
-    # the same noise and annealing time for both states (with identical types they
-    # give the same minimum exactly), the time being how long the sorted one stayed sorted
-    a_s = anneal(assign_types(t, "sorted"), model, params, seed=int(s_noise), keep_sorted=True)
-    a_m = anneal(assign_types(t, "random", seed=int(s_types)), model,
-                 replace(params, time=a_s.time), seed=int(s_noise))
+    a_s, a_m = anneal_sorted_and_mixed(t, model, params, types_seed=int(s_types),
+                                       noise_seed=int(s_noise))
     rs = minimize(a_s.tissue, model, fire)
     rm = minimize(a_m.tissue, model, fire)
     return rs.energy, rm.energy, rs.converged, rm.converged, a_s.dp_after, a_s.time

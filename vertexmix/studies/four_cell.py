@@ -33,7 +33,7 @@ TINY = {**PAPER, "s0": [3.75, 3.80, 3.83, 3.90], "ratio": [0.4, 1.0, 2.5],
 def cost(p: dict) -> float:
     n = len(p["s0"]) ** 2 + len(p["s0"]) * len(p["ratio"]) + \
         len(p["cuts_s0"]) * len(p["cut_disparity"]) * 2
-    return n * 0.05 / 3600.0
+    return n * 0.4 / 3600.0  # measured: 346 barriers in 153 s (tol 1e-13, loaded machine)
 
 
 def _onset(s0, barriers) -> float:

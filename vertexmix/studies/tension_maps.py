@@ -1,8 +1,9 @@
 """Fig. S4, S5: line-tension maps and histograms of sorted and mixed FIRE minima (N = 900).
 
 Each mixture (shape: ``s_av = 3.85, Delta = 0.4``, Ka = 100; area: ``s0 = 3.85,
-alpha = 2.5``, Ka = 1) is minimized with FIRE from one random tiling with sorted halves and
-with random types; the tension of an edge between cells ``a, b`` is
+alpha = 2.5``, Ka = 1) is annealed at T = 0.01 (the sorted state while it stays sorted,
+:func:`vertexmix.landscape.anneal_sorted_and_mixed`) and minimized with FIRE from one random
+tiling with sorted halves and with random types; the tension of an edge between cells ``a, b`` is
 ``T_e = 2 Kp [(P_a - P0_a) + (P_b - P0_b)]`` (+ gamma on heterotypic edges; energy per
 length, :mod:`vertexmix.tension`). The paper: no emergent line tension: the mean
 heterotypic tension is at most the mean homotypic one in every case.
@@ -26,8 +27,9 @@ def cost(p: dict) -> float:
 
 def compute(ctx: Context) -> list[Check]:
     from .. import tension
-    from ..build import assign_types, random_tissue
-    from ..landscape import LANDSCAPE_FIRE
+    from ..anneal import TABLE_ANNEAL
+    from ..build import random_tissue
+    from ..landscape import LANDSCAPE_FIRE, anneal_sorted_and_mixed
     from ..minimize import minimize
     from ..model import VertexModel
 
@@ -39,12 +41,15 @@ def compute(ctx: Context) -> list[Check]:
         shown = {}
         for k in range(int(p["realizations"])):
             t0 = random_tissue(int(p["n_cells"]), seed=1000 + k)
-            for scheme in ("sorted", "mixed"):
-                t = assign_types(t0, "sorted" if scheme == "sorted" else "random", seed=k)
-                r = minimize(t, model, LANDSCAPE_FIRE)
+            states = anneal_sorted_and_mixed(t0, model, TABLE_ANNEAL, types_seed=k,
+                                             noise_seed=2000 + k)
+            for scheme, a in zip(("sorted", "mixed"), states, strict=True):
+                r = minimize(a.tissue, model, LANDSCAPE_FIRE)
                 s = tension.edge_tensions(r.tissue, model).summary()
                 rows.append({"mixture": label, "state": scheme, "realization": k,
-                             "energy": r.energy, "converged": r.converged, **s})
+                             "energy": r.energy, "converged": r.converged,
+                             "stalled": r.stalled, "dp_after_anneal": a.dp_after,
+                             **TABLE_ANNEAL.as_dict(model), "anneal_time_done": a.time, **s})
                 shown.setdefault(scheme, r.tissue)
         path = ctx.out / f"tension_{label}.png"
         tension.save_tension_figure(shown, model, path)
