@@ -398,6 +398,13 @@ def test_unreadable_trajectories_are_named_in_one_line(tmp_path, whole):
         del f["frames"]
     with pytest.raises(TrajectoryError, match="no frames/step dataset"):
         Trajectory(bare)
+    for attr in ("rng_kind", "step", "model"):
+        ck = tmp_path / f"ck_{attr}.h5"
+        shutil.copy(whole / "checkpoint.h5", ck)
+        with h5py.File(ck, "a") as f:
+            f.attrs[attr] = "os.system" if attr == "rng_kind" else "x"
+        with pytest.raises(TrajectoryError, match=f"ck_{attr}.h5: incomplete or damaged"):
+            read_checkpoint(ck)
     for attr in ("model", "box"):
         broken = tmp_path / f"no_{attr}.h5"
         shutil.copy(whole / "trajectory.h5", broken)

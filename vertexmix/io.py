@@ -414,18 +414,26 @@ def read_checkpoint(path):
             attrs = dict(f.attrs)
         except KeyError as exc:
             raise TrajectoryError(f"{path}: incomplete checkpoint ({exc})") from None
-    tissue = Tissue(**arrays)
-    bit_gen = getattr(np.random, str(attrs["rng_kind"]))()
-    bit_gen.state = json.loads(attrs["rng_state"])
-    sim = Simulation(
-        tissue,
-        VertexModel(**json.loads(attrs["model"])),
-        Brownian(**json.loads(attrs["integrator"])),
-        rng=np.random.Generator(bit_gen),
-        step=int(attrs["step"]),
-        t1_count=int(attrs["t1_count"]),
-    )
-    return sim, json.loads(attrs["config"])
+    try:
+        tissue = Tissue(**arrays)
+        kind = str(attrs["rng_kind"])
+        if kind not in _BIT_GENERATORS:
+            raise ValueError(f"unknown random generator {kind!r}")
+        bit_gen = getattr(np.random, kind)()
+        bit_gen.state = json.loads(attrs["rng_state"])
+        model = VertexModel(**json.loads(attrs["model"]))
+        integrator = Brownian(**json.loads(attrs["integrator"]))
+        step, t1_count = int(attrs["step"]), int(attrs["t1_count"])
+        config = json.loads(attrs["config"])
+    except (KeyError, TypeError, ValueError) as exc:  # ConfigError is a ValueError
+        raise TrajectoryError(f"{path}: incomplete or damaged checkpoint "
+                              f"({type(exc).__name__}: {exc})") from None
+    sim = Simulation(tissue, model, integrator, rng=np.random.Generator(bit_gen), step=step,
+                     t1_count=t1_count)
+    return sim, config
+
+
+_BIT_GENERATORS = ("PCG64", "PCG64DXSM", "MT19937", "Philox", "SFC64")
 
 
 class CheckpointWriter:
