@@ -120,3 +120,16 @@ def test_an_inverted_cell_is_an_error_not_an_absent_class():
         B.sample_class(model, "00|01", 2, n_cells=36, seed=1, n_steps=3,
                        fire=B.BARRIER_FIRE.replace(dt_start=5.0, dt_max=5.0),
                        anneal=Anneal(time=0.0))
+
+
+def test_fig5c_correlation_and_its_error():
+    from vertexmix.studies.t1_barriers import correlation
+
+    x = [0.0, 0.01, 0.02, 0.03]
+    r, se = correlation(x, [1.0, 2.0, 3.0, 4.0], [0, 0, 0, 0], [0, 0, 0, 0])
+    assert r == pytest.approx(1.0) and se == pytest.approx(0.0, abs=1e-12)
+    r, se = correlation(x, [4.0, 3.0, 2.0, 1.0], [1e-3] * 4, [0.1] * 4)
+    assert r == pytest.approx(-1.0) and 0.0 < se < 0.5
+    r, se = correlation(x, [1.0, 2.0, 3.0, 4.0], [0.02] * 4, [5.0] * 4)  # errors swamp it
+    assert se > 0.3
+    assert np.isnan(correlation([0.0, 1.0], [0.0, 1.0], [0, 0], [0, 0])[0])
