@@ -328,3 +328,22 @@ def test_a_killed_worker_is_an_interruption_not_a_failure(tmp_path, reference, m
     ex._run_local(todo, tmp_path / "other", manifest, 1, None)
     assert [e["status"] for e in manifest["runs"].values()] == ["interrupted"] * 2
     assert "died repeatedly" in manifest["runs"][todo[0].run_id]["error"]
+
+
+def test_failures_recorded_for_kills_are_retried_by_a_plain_rerun(tmp_path):
+    """A manifest where kills were recorded as failures (as older versions did) heals."""
+    out = tmp_path / "out"
+    spec = sweep.load(sweep_file(tmp_path, steps=200, analyses="[]"))
+    sweep.execute(spec, out, workers=2)
+    manifest = json.loads((out / "manifest.json").read_text())
+    ids = sorted(manifest["runs"])
+    errors = ["RuntimeError: its worker process died repeatedly",
+              "OSError: Unable to open file (unable to lock file, errno = 11)",
+              "SimulationError: after step 12: cell 3 inverted"]
+    for rid, error in zip(ids[:3], errors, strict=True):
+        manifest["runs"][rid].update(status="failed", error=error)
+        (out / "runs" / rid / "result.json").unlink()
+    (out / "manifest.json").write_text(json.dumps(manifest))
+    manifest = sweep.execute(spec, out, workers=2)
+    assert sorted(manifest["todo"]) == ids[:2]
+    assert manifest["runs"][ids[2]]["status"] == "failed"

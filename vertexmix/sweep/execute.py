@@ -169,10 +169,23 @@ def _prepare_manifest(sweep: Sweep, out: Path, runs: list[RunSpec]) -> dict:
         done = (out / "runs" / spec.run_id / RESULT).exists()
         if done:
             entry["status"] = "done"
-        elif entry["status"] in ("running", "done", "missing"):
+        elif entry["status"] in ("running", "done", "missing") or (
+                entry["status"] == "failed" and _transient_record(entry.get("error"))):
             entry["status"] = "interrupted"
     manifest["vertexmix_version"] = __version__
     return manifest
+
+
+_TRANSIENT_NAMES = {c.__name__ for c in TRANSIENT} | {
+    "TrajectoryError", "OutputError", "BlockingIOError", "PermissionError", "TimeoutError"}
+
+
+def _transient_record(error) -> bool:
+    """Whether a recorded failure (``"Type: message"``, possibly from an older vertexmix
+    that called every error a failure) came from the run's surroundings."""
+    text = str(error or "")
+    return (text.split(":")[0] in _TRANSIENT_NAMES or "worker process died" in text
+            or "unable to lock file" in text)
 
 
 def _save(out: Path, manifest: dict) -> None:
