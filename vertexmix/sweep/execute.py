@@ -56,7 +56,9 @@ from .spec import RunSpec, Sweep
 MAX_POOL_RESTARTS = 3
 RESULT = "result.json"
 TRANSIENT = (ClaimError, OSError, MemoryError, BrokenProcessPool)
-"""Errors that come from the run's surroundings, not from the run: it is retried."""
+"""Errors that come from the run's surroundings, not from the run: it is retried. Not a
+``TrajectoryError`` (an OSError): run_one already starts a damaged leftover again, so one
+that escapes is the run's own (its analysis)."""
 WATCHDOG_SECONDS = 0.5
 _PR_SET_PDEATHSIG = 1
 
@@ -177,7 +179,7 @@ def _prepare_manifest(sweep: Sweep, out: Path, runs: list[RunSpec]) -> dict:
 
 
 _TRANSIENT_NAMES = {c.__name__ for c in TRANSIENT} | {
-    "TrajectoryError", "OutputError", "BlockingIOError", "PermissionError", "TimeoutError"}
+    "OutputError", "BlockingIOError", "PermissionError", "TimeoutError"}
 
 
 def _transient_record(error) -> bool:
@@ -224,7 +226,8 @@ def _finish(manifest: dict, spec: RunSpec, error: BaseException | None, seconds:
     if error is None:
         entry.update(status="done", error=None, seconds=round(seconds, 3))
     else:
-        status = "interrupted" if isinstance(error, TRANSIENT) else "failed"
+        transient = isinstance(error, TRANSIENT) and not isinstance(error, TrajectoryError)
+        status = "interrupted" if transient else "failed"
         entry.update(status=status, error=f"{type(error).__name__}: {error}")
 
 
