@@ -20,6 +20,7 @@ from .base import (
     Context,
     Study,
     colors,
+    combined_se,
     fmt,
     plt_figure,
     run_scale,
@@ -78,6 +79,7 @@ def compute(ctx: Context) -> list[Check]:
         ax.set_xscale("log")
         ax.set_ylabel("DP - dp_random (excess over a random mixture)", fontsize=8)
         ax.axhline(0.0, color="0.6", lw=0.6)
+    a.axvline(p["t_eq"] / TAU_S0, color="0.5", ls="--", lw=0.8, label="t_eq")
     a.set_xlabel(TIME_LABEL)
     b.set_xlabel("t (T / 0.01)^(3/2) / tau_s^0   (tau_alpha ~ T^-3/2)")
     a.legend(fontsize=7)
@@ -98,10 +100,13 @@ def checks(rows: list[dict], scale=None) -> list[Check]:
     se = [r["dp_excess_sem"] for r in rows]
     listing = ", ".join(f"{r['temperature']:g}: {fmt(r['dp_excess'], r['dp_excess_sem'])}"
                         for r in rows)
+    k = int(np.nanargmax(ex[:-1])) if np.isfinite(ex[:-1]).any() else 0
+    drop = (f"; {fmt(ex[k] - ex[-1], combined_se(se[k], se[-1]))} below the largest excess "
+            f"at a lower T ({temps[k]:g}); a vanished excess can be ruled out, not proven")
     top = significance(f"at the highest T = {temps[-1]:g} DP has vanished (no excess over "
                        "the random mixture)", -ex[-1], se[-1],
-                       f"DP_f - dp_random = {fmt(ex[-1], se[-1])} (effect: minus the excess)",
-                       scale=scale)
+                       f"DP_f - dp_random = {fmt(ex[-1], se[-1])} (effect: minus the excess)"
+                       + drop, scale=scale)
     if top.holds is True:  # an excess significantly below the random mixture: not "vanished"
         top = Check(top.claim, None, top.detail + "; below the random mixture: undecided")
     return [trend_check("DP_f (excess over the random mixture) falls as T rises", np.log(temps),
