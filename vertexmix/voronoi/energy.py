@@ -36,7 +36,7 @@ import numba as nb
 import numpy as np
 
 from ..model import VertexModel
-from .geometry import areas_perimeters, circumcentres
+from .geometry import areas_perimeters, circumcentres, nxt, prv
 
 
 class EnergyInputs(NamedTuple):
@@ -106,15 +106,16 @@ def energy_forces(mesh, inputs, ws):
             if t2 < t:
                 continue  # each Voronoi edge once, from its lower triangle
             m = mir[t, k]
-            k1 = (k + 1) % 3
-            k2 = (k + 2) % 3
+            k1 = nxt(k)
+            k2 = prv(k)
             p = corners[t, k1]
             q = corners[t, k2]
             # cell p: edge h_t2 -> h_t, seen from r_p; cell q: edge h_t -> h_t2 from r_q
-            ax, ay = rel[t2, (m + 2) % 3, 0], rel[t2, (m + 2) % 3, 1]
+            mp, mq = prv(m), nxt(m)
+            ax, ay = rel[t2, mp, 0], rel[t2, mp, 1]
             bx, by = rel[t, k1, 0], rel[t, k1, 1]
             qax, qay = rel[t, k2, 0], rel[t, k2, 1]
-            qbx, qby = rel[t2, (m + 1) % 3, 0], rel[t2, (m + 1) % 3, 1]
+            qbx, qby = rel[t2, mq, 0], rel[t2, mq, 1]
             ex = bx - ax
             ey = by - ay
             length = np.sqrt(ex * ex + ey * ey)

@@ -27,10 +27,13 @@ from __future__ import annotations
 
 import numba as nb
 
-from .geometry import circumcentres, triangle_circumcentre
+from .geometry import circumcentres, nxt, prv, triangle_circumcentre
 
 INCIRCLE_TOLERANCE = 1e-12
 """Relative size of an in-circle determinant below which an edge is not flipped."""
+CLEARLY_OUTSIDE = 1e-6
+"""A point farther from the circumcentre than ``(1 + this)`` times the radius (squared)
+is outside without the determinant."""
 MAX_FLIPS_PER_TRIANGLE = 10
 """A repair that needs more flips than this times the number of triangles is given up."""
 UNTANGLE_SWEEPS = 4
@@ -43,20 +46,26 @@ def _opposite(points, box, mesh, t, k):
     corners, shifts, nbr, mir = mesh.corners, mesh.shifts, mesh.neighbors, mesh.mirror
     t2 = nbr[t, k]
     m = mir[t, k]
-    k1 = (k + 1) % 3
-    m2 = (m + 2) % 3  # the same point as corner k1 of t
+    k1 = nxt(k)
+    m2 = prv(m)  # the same point as corner k1 of t
     d = corners[t2, m]
     sx = shifts[t2, m, 0] + shifts[t, k1, 0] - shifts[t2, m2, 0]
     sy = shifts[t2, m, 1] + shifts[t, k1, 1] - shifts[t2, m2, 1]
     return points[d, 0] + sx * box[0], points[d, 1] + sy * box[1], sx, sy
 
 
-@nb.njit(cache=True)
-def needs_flip(points, box, mesh, t, k):
-    """Whether the neighbour's far corner across edge ``k`` lies inside ``t``'s circle."""
+@nb.njit(cache=True, inline="always")
+def needs_flip(points, box, mesh, rel, t, k):
+    """Whether the neighbour's far corner across edge ``k`` lies inside ``t``'s circle.
+    The circumcentre in ``rel`` rules out the clear cases; the determinant decides."""
     corners, shifts = mesh.corners, mesh.shifts
     dx, dy, _, _ = _opposite(points, box, mesh, t, k)
     i, j, m = corners[t, 0], corners[t, 1], corners[t, 2]
+    ux, uy = rel[t, 0, 0], rel[t, 0, 1]
+    ex = dx - points[i, 0] - ux
+    ey = dy - points[i, 1] - uy
+    if ex * ex + ey * ey > (1.0 + CLEARLY_OUTSIDE) * (ux * ux + uy * uy):
+        return False
     ax = points[i, 0] - dx
     ay = points[i, 1] - dy
     bx = points[j, 0] + shifts[t, 1, 0] * box[0] - dx
@@ -88,8 +97,8 @@ def flip(points, box, mesh, t, k, rel):
     corners, shifts, nbr, mir = mesh.corners, mesh.shifts, mesh.neighbors, mesh.mirror
     t2 = nbr[t, k]
     m = mir[t, k]
-    k1, k2 = (k + 1) % 3, (k + 2) % 3
-    m1, m2 = (m + 1) % 3, (m + 2) % 3
+    k1, k2 = nxt(k), prv(k)
+    m1, m2 = nxt(m), prv(m)
     n_ab, c_ab = nbr[t, k2], mir[t, k2]
     n_ca, c_ca = nbr[t, k1], mir[t, k1]
     n_bd, c_bd = nbr[t2, m1], mir[t2, m1]
@@ -190,7 +199,7 @@ def repair(points, box, mesh, rel, stack):
     for t0 in range(nt):
         # edges towards lower triangles were tested from there (or after their last flip)
         for k in range(3):
-            if mesh.neighbors[t0, k] > t0 and needs_flip(points, box, mesh, t0, k):
+            if mesh.neighbors[t0, k] > t0 and needs_flip(points, box, mesh, rel, t0, k):
                 if not flip(points, box, mesh, t0, k, rel):
                     return -1
                 flips += 1
@@ -201,7 +210,7 @@ def repair(points, box, mesh, rel, stack):
                     top -= 1
                     t = stack[top]
                     for j in range(3):
-                        if needs_flip(points, box, mesh, t, j):
+                        if needs_flip(points, box, mesh, rel, t, j):
                             if not flip(points, box, mesh, t, j, rel):
                                 return -1
                             flips += 1

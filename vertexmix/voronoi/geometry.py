@@ -27,6 +27,18 @@ import numpy as np
 
 
 @nb.njit(cache=True, inline="always")
+def nxt(k):
+    """The corner after ``k`` (0, 1, 2) counter-clockwise (cheaper than ``% 3``)."""
+    return k + 1 if k < 2 else 0
+
+
+@nb.njit(cache=True, inline="always")
+def prv(k):
+    """The corner before ``k``."""
+    return k - 1 if k > 0 else 2
+
+
+@nb.njit(cache=True, inline="always")
 def triangle_circumcentre(points, box, mesh, t, rel):
     """Write ``rel[t, k] = h_t - r_k`` for the three corners of ``t``; returns ``D``
     (four times the signed area: not > 0 means an inverted or flat triangle)."""
@@ -71,10 +83,10 @@ def areas_perimeters(mesh, rel, area, perim):
     perim[:] = 0.0
     for t in range(corners.shape[0]):
         for k in range(3):
-            k1 = (k + 1) % 3
+            k1 = nxt(k)
             p = corners[t, k1]
             t2 = nbr[t, k]
-            j = (mir[t, k] + 2) % 3
+            j = prv(mir[t, k])
             ax, ay = rel[t2, j, 0], rel[t2, j, 1]
             bx, by = rel[t, k1, 0], rel[t, k1, 1]
             area[p] += 0.5 * (ax * by - ay * bx)

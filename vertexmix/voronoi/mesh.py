@@ -24,6 +24,7 @@ import numpy as np
 
 from ..build import _periodic_voronoi
 from ..errors import TopologyError
+from .geometry import prv
 
 
 class Triangulation(NamedTuple):
@@ -167,8 +168,8 @@ def move_images(mesh, p, wx, wy):
             shifts[t, j, 0] += wx
             shifts[t, j, 1] += wy
         # clockwise around p: across the edge from p to its next corner
-        e = (j + 2) % 3
-        j = (mir[t, e] + 2) % 3
+        e = prv(j)
+        j = prv(mir[t, e])
         t = nbr[t, e]
         if t == start:
             return
