@@ -44,7 +44,7 @@ from .base import (
 PAPER = {"n_cells": 80, "edges": 250, "s_av": [3.79, 3.85, 3.88], "delta": [0.04, 0.08, 0.12],
          "s0_area": [3.82, 3.85, 3.88], "alpha": [1.5, 2.0, 2.5], "ka_delta": 100.0,
          "ka_alpha": 1.0, "classes_delta": 0.12, "classes_alpha": 2.5, "class_edges": 250}
-QUICK = {**PAPER, "edges": 12, "class_edges": 6}
+QUICK = {**PAPER, "edges": 6, "class_edges": 3}
 TINY = {**PAPER, "n_cells": 36, "edges": 2, "s_av": [3.85], "delta": [0.12], "s0_area": [3.85],
         "alpha": [2.5], "class_edges": 1}
 SECONDS_PER_EDGE = 1.0
