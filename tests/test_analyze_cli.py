@@ -55,6 +55,11 @@ def test_live_series_match_streamed_analysis(trajs):
         assert steps.tolist() == list(range(0, 3001, 50))
         _, radius = tr.series("cluster_radius")
         assert radius.shape == (61, 2)
+        _, excess = tr.series("dp_excess")
+        _, base = tr.series("dp_random")
+        assert np.allclose(excess, dp - base) and np.all(base < 0)
+        _, rg = tr.series("cluster_radius_gyration")
+        assert np.allclose(radius, np.sqrt(2) * rg, equal_nan=True)
         last = tr.tissue(-1)
         assert dp[-1] == pytest.approx(demixing_parameter(last.cell_types,
                                                           last.cell_neighbor_pairs()))
