@@ -145,3 +145,25 @@ def test_bad_inputs_are_named():
     with pytest.raises(ConfigError, match="cell_types"):
         VoronoiTissue.from_points(np.random.default_rng(0).random((20, 2)) * 4, (4.0, 4.0),
                                   cell_types=np.full(20, 2))
+
+
+@pytest.mark.slow
+def test_shape_index_near_the_spv_transition():
+    """Bi et al. (PRX 6, 021011, 2016): the observed shape index q = <P / sqrt(A)> is about
+    3.81 along the SPV jamming transition (p0 = 3.81 at small v0, D_r = 1), q follows p0
+    in the fluid above it and stays near 3.81, above p0, in the solid below. Mean and SE
+    over three independent tissues, each averaged over the second half of 2e4 steps."""
+    def mean_q(p0, seed):
+        sim = VoronoiSimulation(VoronoiTissue.from_tissue(random_tissue(400, seed=seed),
+                                                          seed=seed),
+                                VertexModel(ka=1.0, kp=1.0, s0=p0),
+                                SelfPropulsion(dt=0.01, v0=0.1, dr=1.0), seed=seed)
+        sim.run(10_000)
+        qs = [sim.run(500).tissue.shape_indices().mean() for _ in range(20)]
+        return np.mean(qs)
+
+    for p0, lo, hi in ((3.7, 3.78, 3.84), (3.81, 3.78, 3.84), (3.95, 3.93, 3.97)):
+        q = np.array([mean_q(p0, seed) for seed in (1, 2, 3)])
+        se = q.std(ddof=1) / np.sqrt(q.size)
+        assert 3 * se < 0.02, (p0, se)
+        assert lo < q.mean() < hi, (p0, q.mean(), se)
