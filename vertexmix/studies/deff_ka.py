@@ -1,8 +1,8 @@
 """Fig. S1a: effective diffusivity of monodisperse tissues against s0 for Ka = 1 .. 100.
 
 ``D_eff = D_s / (mu T)`` from the MSD (eq. 5-7) of one-type tissues (``Delta = 0``,
-``A0 = 1``, Kp = 1, T = 0.01), equilibrated for ``t_eq``. The paper: "Ka barely affects the
-diffusivities" and "the onset of a finite effective diffusivity as a function of the shape
+``A0 = 1``, Kp = 1, T = 0.01), equilibrated for ``t_eq``. The paper: "K_a barely affects the
+diffisivities" [sic] and "the onset of a finite effective diffusivity as a function of the shape
 index remains near s0 ~ 3.81 with increasing Ka" (the D_eff = 0.01 crossing, with its error
 propagated from the two points it lies between). "Barely" is judged against the s0
 dependence: the change of log10 D_eff between Ka values must be smaller than its change over
