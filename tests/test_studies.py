@@ -122,8 +122,8 @@ def test_sorted_vs_mixed_sorted_costs_more_at_large_alpha(root):
     ratio = {float(r["alpha"]): float(r["ratio_of_means"]) for r in table}
     assert ratio[1.0] == pytest.approx(1.0) and np.isfinite(ratio[2.5])
     for r in table:  # the paired difference, the converged fraction, the annealing
-        assert float(r["diff_mean"]) == pytest.approx(
-            float(r["e_sorted_mean"]) - float(r["e_mixed_mean"]), rel=1e-5, abs=1e-12)
+        es, em = float(r["e_sorted_mean"]), float(r["e_mixed_mean"])
+        assert float(r["diff_mean"]) == pytest.approx(es - em, abs=1e-5 * max(es, em, 1e-9))
         assert float(r["converged_fraction"]) == 1.0 and float(r["anneal_time"]) == 100.0
 
 

@@ -11,6 +11,17 @@ Step. Explicit Euler at Ka = 100 is unstable above dt of about 0.002, so the tab
 ``DT_KA = 0.1``, which gives the paper's own dynamical steps, 0.01 at Ka = 1 (Table S2) and
 0.001 at Ka = 100 (Table S1). The annealing *time* is the same for every Ka.
 
+Start. The Brownian dynamics start from the FIRE relaxation of the tissue to
+``max |F| < 1e-6`` (:data:`PRE_FIRE`), not from the raw tiling: from a raw area-bidisperse
+tiling (Ka = 1, alpha = 2.5, N = 100) 1 of 32 annealings inverted a cell within 100 steps,
+at dt = 0.01 and still at dt = 0.00125 (the small cells collapse from area 1 towards 0.57);
+from the relaxed tiling none did.
+
+Instability. Where a cell still inverts at the step used, the annealing is restarted from
+the same state at half the step, at most :data:`MAX_HALVINGS` times, and the step actually
+used is recorded (``AnnealResult.dt``, ``anneal_dt_used`` in the outputs); a failure at the
+smallest step raises :class:`vertexmix.errors.SimulationError`.
+
 Sorted states. A sorted tissue (types by halves) is annealed in :data:`SORTED_CHUNKS`
 chunks and stopped at the first chunk after which its DP has fallen below
 ``SORTED_KEEP`` times its initial DP; the types stay with their cells. The time actually
@@ -19,7 +30,7 @@ annealed and the DP before and after are recorded (:class:`AnnealResult`).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -37,6 +48,10 @@ DT_KA = 0.1
 """Stable step: ``dt = min(TABLE_DT, DT_KA / Ka)`` (module doc)."""
 MAX_STEPS = 10**9
 """Largest annealing in steps (hours per tissue: a larger one is a typing error)."""
+PRE_FIRE_TOL = 1e-6
+"""Force tolerance of the FIRE relaxation before the annealing (module doc)."""
+MAX_HALVINGS = 3
+"""Restarts at half the step after an inverted cell (module doc)."""
 SORTED_CHUNKS = 10
 SORTED_KEEP = 0.9
 """A sorted state is annealed while its DP stays above this fraction of the initial DP."""
@@ -82,13 +97,14 @@ TABLE_ANNEAL = Anneal()
 @dataclass
 class AnnealResult:
     """The annealed ``tissue``, the ``time`` actually annealed (tau), the ``dp_before``
-    and ``dp_after`` of the types, and the T1s done."""
+    and ``dp_after`` of the types, the T1s done and the step ``dt`` used."""
 
     tissue: Tissue
     time: float
     dp_before: float
     dp_after: float
     t1_count: int
+    dt: float
 
 
 def demixing(tissue: Tissue) -> float:
@@ -102,21 +118,37 @@ def anneal(tissue: Tissue, model, params: Anneal = TABLE_ANNEAL, *, seed: int | 
            keep_sorted: bool = False) -> AnnealResult:
     """Brownian dynamics of a copy of ``tissue`` at ``params.temperature`` for
     ``params.time`` (module doc). ``keep_sorted`` stops early when DP falls below
-    ``SORTED_KEEP`` of its initial value. Raises :class:`vertexmix.errors.SimulationError`
-    if a cell inverts."""
+    ``SORTED_KEEP`` of its initial value. An inverted cell restarts it at half the step
+    (module doc); :class:`vertexmix.errors.SimulationError` after :data:`MAX_HALVINGS`."""
+    from .errors import SimulationError
+    from .minimize import minimize
+
+    dt = params.step(model)
+    if params.n_steps(model) > 0:
+        tissue = minimize(tissue, model, tol=PRE_FIRE_TOL, max_steps=10_000).tissue
+    for k in range(MAX_HALVINGS):
+        try:
+            return _anneal(tissue, model, replace(params, dt=dt / 2**k), seed, keep_sorted)
+        except SimulationError:
+            pass
+    return _anneal(tissue, model, replace(params, dt=dt / 2**MAX_HALVINGS), seed, keep_sorted)
+
+
+def _anneal(tissue: Tissue, model, params: Anneal, seed: int | None,
+            keep_sorted: bool) -> AnnealResult:
     from .dynamics import Brownian
     from .simulation import Simulation
 
     dp0 = demixing(tissue)
     n = params.n_steps(model)
+    dt = params.step(model)
     if n == 0:
-        return AnnealResult(tissue.copy(), 0.0, dp0, dp0, 0)
-    sim = Simulation(tissue.copy(), model,
-                     Brownian(dt=params.step(model), temperature=params.temperature),
+        return AnnealResult(tissue.copy(), 0.0, dp0, dp0, 0, dt)
+    sim = Simulation(tissue.copy(), model, Brownian(dt=dt, temperature=params.temperature),
                      seed=seed)
     if not keep_sorted:
         sim.advance(n)
-        return AnnealResult(sim.tissue, sim.time, dp0, demixing(sim.tissue), sim.t1_count)
+        return AnnealResult(sim.tissue, sim.time, dp0, demixing(sim.tissue), sim.t1_count, dt)
     bounds = np.linspace(0, n, SORTED_CHUNKS + 1).round().astype(int)
     dp = dp0
     for a, b in zip(bounds[:-1], bounds[1:], strict=True):
@@ -124,4 +156,4 @@ def anneal(tissue: Tissue, model, params: Anneal = TABLE_ANNEAL, *, seed: int | 
         dp = demixing(sim.tissue)
         if dp < SORTED_KEEP * dp0:
             break
-    return AnnealResult(sim.tissue, sim.time, dp0, dp, sim.t1_count)
+    return AnnealResult(sim.tissue, sim.time, dp0, dp, sim.t1_count, dt)

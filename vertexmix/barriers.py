@@ -163,13 +163,15 @@ def shrink_edge(tissue: Tissue, model: VertexModel, edge: tuple[int, int], *,
 
 
 def relax(tissue: Tissue, model: VertexModel, fire: FIRE = BARRIER_FIRE,
-          anneal: Anneal = TABLE_ANNEAL, seed: int | None = None):
+          anneal: Anneal = TABLE_ANNEAL, seed: int | None = None) -> tuple:
     """Anneal ``tissue`` (:func:`vertexmix.anneal.anneal`, noise from ``seed``) and
-    minimize it: the relaxed state of a barrier computation (a
-    :class:`vertexmix.minimize.MinimizeResult`)."""
+    minimize it: the relaxed state of a barrier computation. Returns the
+    :class:`vertexmix.minimize.MinimizeResult` and the
+    :class:`vertexmix.anneal.AnnealResult`."""
     from .anneal import anneal as run_anneal
 
-    return minimize(run_anneal(tissue, model, anneal, seed=seed).tissue, model, fire)
+    a = run_anneal(tissue, model, anneal, seed=seed)
+    return minimize(a.tissue, model, fire), a
 
 
 def edge_barrier(tissue: Tissue, model: VertexModel, index: int, *, relaxed: bool = False,
@@ -180,7 +182,7 @@ def edge_barrier(tissue: Tissue, model: VertexModel, index: int, *, relaxed: boo
     (T1s may renumber edges). ``converged`` needs the relaxation converged too."""
     ok = True
     if not relaxed:
-        r = relax(tissue, model, fire, anneal, seed)
+        r, _ = relax(tissue, model, fire, anneal, seed)
         tissue, e0, ok = r.tissue, r.energy, r.converged
     else:
         e0 = None
@@ -210,6 +212,9 @@ class ClassSample:
     profiles: list = field(default_factory=list)
     n_tissues: int = 0
     n_unconverged: int = 0
+    anneal_dt_used: float = float("nan")
+    """The smallest annealing step used (:mod:`vertexmix.anneal`: halved after an
+    inverted cell)."""
 
     @property
     def mean(self) -> float:
@@ -228,7 +233,7 @@ class ClassSample:
         d = {"class": self.class_name, "n_edges": len(self.profiles),
              "n_converged": int(self.barriers.size), "n_unconverged": self.n_unconverged,
              "converged_fraction": self.converged_fraction, "mean": self.mean, "se": self.se,
-             "n_tissues": self.n_tissues}
+             "n_tissues": self.n_tissues, "anneal_dt_used": self.anneal_dt_used}
         if profiles:
             d["profiles"] = [p.as_dict()["profile"] for p in self.profiles]
         return d
@@ -236,14 +241,15 @@ class ClassSample:
 
 def _tissue_barriers(args) -> tuple[list, int]:
     """Anneal and relax tissue ``t`` (or a random one from ``seeds``) and shrink, in a
-    seeded random order, every edge of class ``k`` it has, up to ``cap``: ``(profiles, 1)``."""
+    seeded random order, every edge of class ``k`` it has, up to ``cap``:
+    ``(profiles, annealing step used)``."""
     model, name, k, t, seeds, n_cells, cap, n_steps, fire, anneal = args
     from .build import assign_types, random_tissue
 
     s1, s2, s3 = seeds
     if t is None:
         t = assign_types(random_tissue(n_cells, seed=s1), "random", seed=s2)
-    r = relax(t, model, fire, anneal, seed=s1 ^ s3)
+    r, a = relax(t, model, fire, anneal, seed=s1 ^ s3)
     table = edge_table(r.tissue)
     idx = np.flatnonzero(table.classes == k)
     np.random.default_rng(s3).shuffle(idx)
@@ -251,7 +257,7 @@ def _tissue_barriers(args) -> tuple[list, int]:
                             fire=fire, e0=r.energy, class_name=name) for e in idx[:cap]]
     for p in profiles:
         p.converged = p.converged and r.converged
-    return profiles, 1
+    return profiles, a.dt
 
 
 def sample_class(model: VertexModel, name: str, n_edges: int = 250, *, n_cells: int = 80,
@@ -280,10 +286,13 @@ def sample_class(model: VertexModel, name: str, n_edges: int = 250, *, n_cells: 
         return (model, name, k, tissue, seeds, n_cells, cap, n_steps, fire, anneal)
 
     profiles: list = []
+    dts: list = []
     n_t = 0
     if workers == 1:
         while len(profiles) < n_edges and n_t < limit:
-            profiles += _tissue_barriers(task(n_t, n_edges - len(profiles)))[0]
+            done, dt = _tissue_barriers(task(n_t, n_edges - len(profiles)))
+            profiles += done
+            dts.append(dt)
             n_t += 1
     else:
         # tissues are consumed in order while `workers` more are in flight; a tissue's time
@@ -299,7 +308,8 @@ def sample_class(model: VertexModel, name: str, n_edges: int = 250, *, n_cells: 
                 while len(pending) < workers and submitted < limit:
                     pending.append(pool.submit(_tissue_barriers, task(submitted, n_edges)))
                     submitted += 1
-                done, _ = pending.popleft().result()
+                done, dt = pending.popleft().result()
+                dts.append(dt)
                 profiles += done[: n_edges - len(profiles)]
                 n_t += 1
             for fut in pending:
@@ -309,7 +319,7 @@ def sample_class(model: VertexModel, name: str, n_edges: int = 250, *, n_cells: 
         raise ConfigError(f"class: no edge of class {name!r} in {where}")
     barriers = np.array([p.barrier for p in profiles if p.converged])
     n_bad = sum(not p.converged for p in profiles)
-    return ClassSample(name, barriers, profiles, n_t, n_bad)
+    return ClassSample(name, barriers, profiles, n_t, n_bad, float(min(dts)))
 
 
 def differential_barrier(s_av: float, delta: float, *, role: str = "end", n_edges: int = 250,
@@ -329,7 +339,8 @@ def differential_barrier(s_av: float, delta: float, *, role: str = "end", n_edge
             "eb_minus": minus.mean, "se_minus": minus.se,
             "delta_eb": plus.mean - minus.mean, "se": float(np.hypot(plus.se, minus.se)),
             "n_converged": int(plus.barriers.size + minus.barriers.size),
-            "n_profiles": len(plus.profiles) + len(minus.profiles)}
+            "n_profiles": len(plus.profiles) + len(minus.profiles),
+            "anneal_dt_used": min(plus.anneal_dt_used, minus.anneal_dt_used)}
 
 
 # ---------------------------------------------------------------- symmetric four-cell cluster

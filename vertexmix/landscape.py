@@ -34,7 +34,8 @@ class SortedMixed:
     minimization converged (``ok_sorted``, ``ok_mixed``), the DP of the sorted state after
     annealing (``dp_sorted``) and the time it was annealed (``anneal_sorted``, tau; less
     than asked when it stopped staying sorted, :mod:`vertexmix.anneal`; the mixed state is
-    annealed as long, with the same noise)."""
+    annealed as long, with the same noise) and the annealing step used (``anneal_dt``,
+    halved where a cell inverted)."""
 
     model: VertexModel
     n_cells: int
@@ -44,6 +45,7 @@ class SortedMixed:
     ok_mixed: np.ndarray
     dp_sorted: np.ndarray
     anneal_sorted: np.ndarray
+    anneal_dt: np.ndarray
     anneal: Anneal = TABLE_ANNEAL
 
     @property
@@ -66,6 +68,7 @@ class SortedMixed:
                                            / max(1, 2 * u.size)),
                **self.anneal.as_dict(self.model),
                "anneal_sorted_mean": float(self.anneal_sorted.mean()),
+               "anneal_dt_used": float(self.anneal_dt.min()),
                "dp_sorted_mean": float(self.dp_sorted.mean())}
         nan = float("nan")
         if n == 0:
@@ -117,7 +120,8 @@ def _one(args) -> tuple:
                                        noise_seed=int(s_noise))
     rs = minimize(a_s.tissue, model, fire)
     rm = minimize(a_m.tissue, model, fire)
-    return rs.energy, rm.energy, rs.converged, rm.converged, a_s.dp_after, a_s.time
+    return (rs.energy, rm.energy, rs.converged, rm.converged, a_s.dp_after, a_s.time,
+            min(a_s.dt, a_m.dt))
 
 
 def sorted_vs_mixed(model: VertexModel, n_cells: int = 400, n_realizations: int = 250, *,
@@ -137,9 +141,9 @@ def sorted_vs_mixed(model: VertexModel, n_cells: int = 400, n_realizations: int 
             out = list(ex.map(_one, tasks))
     else:
         out = [_one(t) for t in tasks]
-    es, em, oks, okm, dps, ts = (np.array(x) for x in zip(*out, strict=True))
+    es, em, oks, okm, dps, ts, dts = (np.array(x) for x in zip(*out, strict=True))
     return SortedMixed(model, int(n_cells), es, em, oks.astype(bool), okm.astype(bool), dps,
-                       ts, anneal)
+                       ts, dts, anneal)
 
 
 def ratio_vs_delta(deltas, *, s_av: float = 3.85, ka: float = 100.0, n_cells: int = 400,

@@ -112,7 +112,8 @@ def main(args) -> int:
     summary = {"energy": r.energy, "energy_per_cell": r.energy / r.tissue.n_cells,
                "mean_shape_index": float(np.mean(shape_indices(r.tissue))),
                **r.as_dict(), "n_cells": r.tissue.n_cells, "tol": args.tol,
-               **params.as_dict(model), "anneal_t1_count": a.t1_count}
+               **params.as_dict(model), "anneal_dt_used": a.dt,
+               "anneal_t1_count": a.t1_count}
     if args.png:
         from ..plot import save_snapshot
 

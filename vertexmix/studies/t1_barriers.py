@@ -86,7 +86,8 @@ def compute(ctx: Context) -> list[Check]:
                          "se": float(np.hypot(small.se, big.se)),
                          "n_converged": int(small.barriers.size + big.barriers.size),
                          "n_profiles": len(small.profiles) + len(big.profiles),
-                         **TABLE_ANNEAL.as_dict(m)})
+                         **TABLE_ANNEAL.as_dict(m),
+                         "anneal_dt_used": min(small.anneal_dt_used, big.anneal_dt_used)})
     classes = []
     for label, m in (("shape", VertexModel.bidisperse(3.85, p["classes_delta"],
                                                       ka=p["ka_delta"])),
@@ -99,7 +100,7 @@ def compute(ctx: Context) -> list[Check]:
                 continue
             classes.append({"mixture": label, "class": name, "mean": c.mean, "se": c.se,
                             "n_edges": len(c.profiles), "n_converged": int(c.barriers.size),
-                            **TABLE_ANNEAL.as_dict(m)})
+                            **TABLE_ANNEAL.as_dict(m), "anneal_dt_used": c.anneal_dt_used})
     ctx.table("shape_barriers", shape)
     ctx.table("area_barriers", area)
     ctx.table("class_barriers", classes)

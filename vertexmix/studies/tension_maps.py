@@ -49,7 +49,8 @@ def compute(ctx: Context) -> list[Check]:
                 rows.append({"mixture": label, "state": scheme, "realization": k,
                              "energy": r.energy, "converged": r.converged,
                              "stalled": r.stalled, "dp_after_anneal": a.dp_after,
-                             **TABLE_ANNEAL.as_dict(model), "anneal_time_done": a.time, **s})
+                             **TABLE_ANNEAL.as_dict(model), "anneal_time_done": a.time,
+                             "anneal_dt_used": a.dt, **s})
                 shown.setdefault(scheme, r.tissue)
         path = ctx.out / f"tension_{label}.png"
         tension.save_tension_figure(shown, model, path)
