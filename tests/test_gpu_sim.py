@@ -393,7 +393,7 @@ def test_backend_gpu_without_a_gpu_is_one_clear_error(tmp_path, command):
     assert proc.returncode == 2
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("vertexmix: error: --backend gpu"), lines
-    assert not (tmp_path / "out" / "runs").exists()  # no run folder was touched
+    assert not (tmp_path / "out").exists()  # nothing written: no manifest, no run folder
 
 
 if __name__ == "__main__":

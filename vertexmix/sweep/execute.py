@@ -246,6 +246,10 @@ def execute(sweep: Sweep, out: str | Path, *, scheduler: str | None = None,
             "runs": {s.run_id: {"status": "pending", "point": s.point, "replica": s.replica,
                                 "seed": s.config["run"]["seed"]} for s in runs}}
         return _plan(manifest, runs, retry_failed)
+    if backend == "gpu":
+        from ..benchmark import gpu_device
+
+        gpu_device()  # no GPU or no numba-cuda: one clear error before anything is written
     with claim(out):
         if (out / "trajectory.h5").exists() or (out / "checkpoint.h5").exists():
             raise ConfigError(f"{out}: holds a run (trajectory.h5); give the sweep a folder "
