@@ -422,6 +422,37 @@ def test_unreadable_trajectories_are_named_in_one_line(tmp_path, whole):
         t.tissue(999)
 
 
+def _damage_types(f, value):
+    del f["cell_types"]
+    f["cell_types"] = value
+
+
+DAMAGED_TRAJECTORIES = [
+    ("type7", lambda f: f["cell_types"].__setitem__(0, 7), "cell_types holds 7"),
+    ("short", lambda f: _damage_types(f, np.zeros(3, np.int32)), "cell_types has shape (3,)"),
+    ("float", lambda f: _damage_types(f, np.zeros(f["cell_types"].shape)), "dtype float64"),
+    ("box", lambda f: f.attrs.__setitem__("box", [-1.0, 5.0]), "the box attribute [-1.0, 5.0]"),
+    ("box3", lambda f: f.attrs.__setitem__("box", [1.0, 2.0, 3.0]), "not two positive"),
+]
+
+
+@pytest.mark.parametrize("name,damage,needle", DAMAGED_TRAJECTORIES,
+                         ids=[d[0] for d in DAMAGED_TRAJECTORIES])
+@pytest.mark.parametrize("command", [["analyze"], ["export", "--format", "csv"], ["movie"]])
+def test_a_damaged_trajectory_is_one_line_naming_the_file(tmp_path, capsys, whole, name,
+                                                          damage, needle, command):
+    bad = tmp_path / f"{name}.h5"
+    shutil.copy(whole / "trajectory.h5", bad)
+    with h5py.File(bad, "a") as f:
+        damage(f)
+    argv = [command[0], str(bad)] + command[1:] + ["--out", str(tmp_path / "o")]
+    if command[0] == "movie":
+        argv[-1] = str(tmp_path / "o.gif")
+    assert main(argv) == 2
+    one_error_line(capsys, f"{name}.h5", needle)
+    assert sorted(p.name for p in tmp_path.iterdir()) == [f"{name}.h5"]
+
+
 def test_a_trajectory_being_written_is_in_use_not_corrupt(tmp_path):
     out = tmp_path / "r"
     code = ("import sys, time, h5py; from vertexmix.claim import Claim; c = Claim(sys.argv[1]);"
