@@ -119,6 +119,26 @@ def test_demo_reports_numbers_and_draws_a_picture(tmp_path, capsys):
     assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 20_000
 
 
+def test_demo_replaces_a_run_only_with_overwrite(tmp_path, capsys):
+    out = tmp_path / "d"
+    assert main(["demo", "--out", str(out), "--steps", "100"]) == 0
+    capsys.readouterr()
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    assert main(["demo", "--out", str(out), "--steps", "100", "--seed", "2"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "holds a run already" in err[0] and "--overwrite" in err[0]
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+    (out / "gr.csv").write_text("r,g\n")  # an analysis of the old run, not the demo's
+    assert main(["demo", "--out", str(out), "--steps", "100", "--seed", "2",
+                 "--overwrite"]) == 0
+    err = capsys.readouterr().err
+    assert "vertexmix: warning:" in err and "gr.csv" in err
+    with Trajectory(out / "trajectory.h5") as traj:
+        assert traj.config["run"]["seed"] == 2
+    assert (out / "gr.csv").exists() and (out / "snapshot.png").read_bytes() != before[
+        "snapshot.png"]
+
+
 def test_benchmark_json(capsys):
     out = run_json(["benchmark", "--sizes", "64"], capsys)
     assert out["results"][0]["n_cells"] == 64 and out["results"][0]["steps_per_second"] > 0

@@ -164,8 +164,8 @@ def _restore(out: Path, steps: int | None, note):
     return sim, cfg, TrajectoryWriter(traj, cfg["run"]["write_every"], sim, mode="a")
 
 
-def _start(cfg: dict, out: Path, sim: Simulation) -> TrajectoryWriter:
-    for name in RUN_FILES:  # no file of an earlier run survives beside the new one
+def _start(cfg: dict, out: Path, sim: Simulation, clear=()) -> TrajectoryWriter:
+    for name in (*RUN_FILES, *clear):  # no file of an earlier run survives beside the new one
         with contextlib.suppress(FileNotFoundError):
             (out / name).unlink()
     write_text(out / CONFIG, cfgmod.dumps(cfg))
@@ -181,11 +181,13 @@ def _fresh(cfg: dict) -> Simulation:
 
 def run_folder(cfg: dict | None, out: str | Path, *, resume: bool = False,
                overwrite: bool = False, progress: bool = False, steps: int | None = None,
-               inputs=(), note=None) -> Simulation:
+               inputs=(), note=None, clear=()) -> Simulation:
     """Run the configuration ``cfg`` into folder ``out`` (see module doc); returns the
     finished simulation. ``steps`` overrides ``run.steps`` (the total, not the remainder;
     on a resume it may not be below the steps already done). ``inputs``: files the run
-    must not overwrite; ``note(text)`` receives what a resume does beyond the ordinary.
+    must not overwrite; ``note(text)`` receives what a resume does beyond the ordinary;
+    ``clear``: names of further files of the command's own that a new run removes with the
+    run files (a demo's snapshot).
     Raises ``ClaimError`` when another live process holds ``out``."""
     out = check_out(out)
     if resume and overwrite:
@@ -218,7 +220,7 @@ def run_folder(cfg: dict | None, out: str | Path, *, resume: bool = False,
             elif (out / TRAJECTORY).exists() and not overwrite:
                 raise ConfigError(f"{out / TRAJECTORY}: exists already; pass --resume to "
                                   "continue it or --overwrite to start again")
-            writer = _start(cfg, out, sim)
+            writer = _start(cfg, out, sim, clear)
         total = cfg["run"]["steps"] if steps is None else steps
         sim.operations = _operations(sim, cfg, writer, out)
         try:
