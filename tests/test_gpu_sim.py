@@ -131,9 +131,10 @@ def simulate() -> dict:
     import numba
 
     import vertexmix as vm
-    from vertexmix.errors import SimulationError
-    from vertexmix.gpu import Batch
-    from vertexmix.gpu.rng import philox_on_device
+    from vertexmix.errors import ConfigError, SimulationError
+    from vertexmix.gpu import Batch, replica_key
+    from vertexmix.gpu.batch import FALLBACK_MAX_THREADS, default_threads
+    from vertexmix.gpu.rng import normals_on_device, philox_on_device
     from vertexmix.simulation import Simulation
     from vertexmix.topology import t1_at_edge
 
@@ -184,6 +185,22 @@ def simulate() -> dict:
                               and np.array_equal(pair.tissue(1).cell_vertices,
                                                  alone.tissue(0).cell_vertices))
     res["philox_moved"] = float(np.abs(pair.tissue(0).positions - tissues[0].positions).max())
+    # two threads for 32 vertices: 16 each, half of them past the local buffer
+    few = Batch(tissues[1:], [model], [integ], [8], threads=2)
+    few.advance(6)
+    res["few_threads_same"] = bool(np.array_equal(pair.tissue(1).positions,
+                                                  few.tissue(0).positions))
+    res["threads"] = {"limited": default_threads(3200, 448), "fallback": default_threads(3200),
+                      "free": default_threads(3200, 1024), "n400": default_threads(800, 448),
+                      "odd_limit": default_threads(3200, 300), "batch": pair.max_threads}
+    try:
+        Batch(tissues, [model] * 2, [integ] * 2, [7, 8], threads=FALLBACK_MAX_THREADS + 1)
+        res["threads"]["too_many"] = None
+    except ConfigError as exc:
+        res["threads"]["too_many"] = str(exc)
+    z = normals_on_device(replica_key(5), 200, 100).reshape(-1, 2)
+    res["normals"] = {"n": len(z), "mean": z.mean(0).tolist(), "var": z.var(0, ddof=1).tolist(),
+                      "corr": float(np.corrcoef(z.T)[0, 1])}
     words = np.array([[0] * 6, [0xFFFFFFFF] * 6,
                       [0x243F6A88, 0x85A308D3, 0x13198A2E, 0x03707344, 0xA4093822, 0x299F31D0]],
                      dtype=np.uint64)
@@ -331,6 +348,29 @@ def test_many_t1s_match_cpu(sim):
 def test_philox_replica_independent_of_batch_block_and_launches(sim):
     assert sim["philox_same"]
     assert sim["philox_moved"] > 1e-3  # the noise is on
+
+
+def test_any_block_size_holds_the_replica(sim):
+    assert sim["few_threads_same"]  # 2 threads for 32 vertices: the same run bit for bit
+
+
+def test_block_size_within_the_kernels_limit(sim):
+    r = sim["threads"]
+    # N = 1600 (3200 vertices) wants 800 threads; 144 registers allow 448 on sm_90
+    assert (r["limited"], r["fallback"], r["free"], r["n400"], r["odd_limit"]) == (
+        448, 256, 800, 224, 288)
+    assert r["batch"] == 256  # the simulator: no compiled kernel, the safe fallback
+    assert r["too_many"] is not None and "1 to 256" in r["too_many"], r
+
+
+def test_philox_normals_have_unit_variance_and_no_correlation(sim):
+    r = sim["normals"]
+    n = r["n"]
+    assert n == 20_000
+    for mean, var in zip(r["mean"], r["var"], strict=True):
+        assert abs(mean) < 4 / n ** 0.5, r  # SE of the mean 1/sqrt(n)
+        assert abs(var - 1) < 4 * (2 / (n - 1)) ** 0.5, r  # SE of a normal variance
+    assert abs(r["corr"]) < 4 / n ** 0.5, r
 
 
 def test_philox_known_answers(sim):

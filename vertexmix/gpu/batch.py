@@ -15,6 +15,7 @@ from collections.abc import Sequence
 
 import numpy as np
 from numba import cuda
+from numba.cuda.cudadrv.driver import CudaAPIError
 
 from ..dynamics import Brownian
 from ..errors import ConfigError, SimulationError
@@ -38,10 +39,52 @@ def device_name() -> str:
     return name.decode() if isinstance(name, bytes) else str(name)
 
 
-def default_threads(n_vertices: int) -> int:
-    """Threads per block: about four vertices per thread, a multiple of 32, at most 1024."""
-    want = -(-n_vertices // 4)
-    return int(min(1024, max(32, 32 * -(-want // 32))))
+FALLBACK_MAX_THREADS = 256
+"""Threads per block where the compiled kernel cannot be asked (the simulator): 256 threads
+of at most 255 registers each fit the 65,536 registers of any CUDA multiprocessor."""
+
+
+def default_threads(n_vertices: int, limit: int = FALLBACK_MAX_THREADS) -> int:
+    """Threads per block: about four vertices per thread, a multiple of 32, at most
+    ``limit`` (the compiled kernel's, :func:`launch_limits`) rounded down to 32."""
+    want = 32 * -(-n_vertices // 128)
+    cap = max(32, 32 * (min(1024, limit) // 32))
+    return int(min(cap, max(32, want)))
+
+
+def launch_limits(kernel) -> tuple[int, int | None]:
+    """``(max threads per block, registers per thread)`` of a compiled overload of the
+    kernel, as the driver gives them (the registers bound the threads: 65,536 registers per
+    multiprocessor, allocated per warp); ``(FALLBACK_MAX_THREADS, None)`` under the
+    simulator, which has no compiled kernel."""
+    if kernel is None:
+        return FALLBACK_MAX_THREADS, None
+    return int(kernel.max_threads_per_block), int(kernel.regs_per_thread)
+
+
+def allow_dynamic_shared(kernel, n_bytes: int, n_cells: int) -> None:
+    """Let ``kernel`` (a compiled overload) launch with ``n_bytes`` of dynamic shared memory,
+    above the 48 kB every kernel gets: CUDA's ``cudaFuncAttributeMaxDynamicSharedMemorySize``,
+    set with the driver's ``cuKernelSetAttribute(CU_FUNC_ATTRIBUTE_MAX_DYNAMIC_SHARED_SIZE_
+    BYTES)``. numba-cuda (0.30) has no public call for it, so the kernel's handle comes from
+    its internals (``_codelibrary.get_cufunc()``, as its own ``set_shared_memory_carveout``
+    does); a ConfigError says so when they have changed."""
+    limit = int(cuda.get_current_device().MAX_SHARED_MEMORY_PER_BLOCK_OPTIN)
+    if n_bytes > limit:
+        raise ConfigError(f"batch: N = {n_cells} needs {n_bytes} bytes of shared memory per "
+                          f"block; this GPU gives at most {limit}")
+    try:
+        from numba.cuda.cudadrv.driver import binding, driver
+
+        func = kernel._codelibrary.get_cufunc()
+        attr = binding.CUfunction_attribute.CU_FUNC_ATTRIBUTE_MAX_DYNAMIC_SHARED_SIZE_BYTES
+        driver.cuKernelSetAttribute(attr, n_bytes, func.handle, func.device.id)
+    except Exception as exc:  # noqa: BLE001 - any failure of the internals, named
+        raise ConfigError(f"batch: N = {n_cells} needs {n_bytes} bytes of shared memory per "
+                          f"block, more than {STATIC_SHARED_LIMIT}; allowing it through "
+                          f"numba-cuda's internals (cuKernelSetAttribute on "
+                          f"_codelibrary.get_cufunc().handle) failed: "
+                          f"{type(exc).__name__}: {exc}") from None
 
 
 def replica_params(tissue: Tissue, model: VertexModel, integrator: Brownian) -> np.ndarray:
@@ -62,7 +105,9 @@ class Batch:
     """Replicas ``tissues[k]`` with ``models[k]``, ``integrators[k]`` and Philox keys
     ``keys[k]`` (:func:`vertexmix.gpu.rng.replica_key`), all at step ``step``.
 
-    The tissues are copied; ``threads`` (per block) defaults to :func:`default_threads`."""
+    The tissues are copied; ``threads`` (per block) defaults to :func:`default_threads`
+    within the compiled kernel's limit (``max_threads``, set by its ``regs_per_thread``),
+    and any number of threads up to that limit holds any N (strided loops)."""
 
     def __init__(self, tissues: Sequence[Tissue], models: Sequence[VertexModel],
                  integrators: Sequence[Brownian], keys: Sequence[int], *, step: int = 0,
@@ -85,10 +130,6 @@ class Batch:
         if nv >= 2 ** 15:
             raise ConfigError(f"batch: {nv} vertices exceed the kernel's 16-bit vertex ids")
         self.n_replicas, self.n_vertices, self.n_cells = b, nv, nc
-        self.threads = default_threads(nv) if threads is None else int(threads)
-        if not 1 <= self.threads <= 1024 or self.threads * K.VERTS_PER_THREAD < nv:
-            raise ConfigError(f"threads: {threads} per block cannot hold {nv} vertices "
-                              f"({K.VERTS_PER_THREAD} per thread, at most 1024 threads)")
         self.shared_bytes = K.shared_bytes(nv, nc, MAX_SIDES)
         self.models = list(models)
         self.integrators = list(integrators)
@@ -113,7 +154,31 @@ class Batch:
         self._d["active"] = cuda.to_device(self.active)
         self._no_noise = cuda.to_device(np.zeros((1, 1, 1, 2)))
         self._host: dict[str, np.ndarray] | None = None
-        self._shared_opted_in = False
+        kernel = self._compile()
+        self.max_threads, self.regs_per_thread = launch_limits(kernel)
+        self.threads = default_threads(nv, self.max_threads) if threads is None else int(threads)
+        if not 1 <= self.threads <= self.max_threads:
+            regs = "" if self.regs_per_thread is None else (
+                f" (it uses {self.regs_per_thread} registers per thread)")
+            raise ConfigError(f"threads: {threads} per block; this kernel launches with 1 to "
+                              f"{self.max_threads}{regs}")
+        if kernel is not None and self.shared_bytes > STATIC_SHARED_LIMIT:
+            allow_dynamic_shared(kernel, self.shared_bytes, nc)
+
+    def _args(self, n_steps: int, noise) -> tuple:
+        d = self._d
+        return (d["pos"], d["cv"], d["nverts"], d["vc"], d["types"], d["params"], d["keys"],
+                d["active"], np.int64(self.step), np.int64(n_steps),
+                self._no_noise if noise is None else noise, noise is not None, d["t1"],
+                d["status"])
+
+    def _compile(self):
+        """The kernel's overload for this batch's arguments (compiled now: its register
+        count bounds the block size), or None under the simulator."""
+        if K.SIMULATED:
+            return None
+        k = K.brownian_batch
+        return k.compile(tuple(k.typeof_pyval(a) for a in self._args(0, None)))
 
     # ----------------------------------------------------------------- stepping
     def advance(self, n_steps: int, noise: np.ndarray | None = None, *,
@@ -131,16 +196,17 @@ class Batch:
             want = (self.n_replicas, n_steps, self.n_vertices, 2)
             if noise.shape != want:
                 raise ConfigError(f"noise: expected shape {want}, got {noise.shape}")
-        d = self._d
-        args = (d["pos"], d["cv"], d["nverts"], d["vc"], d["types"], d["params"], d["keys"],
-                d["active"], np.int64(self.step), np.int64(n_steps),
-                self._no_noise if noise is None else cuda.to_device(noise),
-                noise is not None, d["t1"], d["status"])
-        self._opt_in_shared(args)
-        K.brownian_batch[self.n_replicas, self.threads, 0, self.shared_bytes](*args)
-        cuda.synchronize()
+        args = self._args(n_steps, None if noise is None else cuda.to_device(noise))
+        try:
+            K.brownian_batch[self.n_replicas, self.threads, 0, self.shared_bytes](*args)
+            cuda.synchronize()
+        except CudaAPIError as exc:
+            raise ConfigError(f"batch: the kernel did not launch ({self.n_replicas} blocks of "
+                              f"{self.threads} threads, {self.shared_bytes} bytes of shared "
+                              f"memory, {self.regs_per_thread} registers per thread): "
+                              f"{exc}") from None
         self._host = None
-        status = d["status"].copy_to_host()
+        status = self._d["status"].copy_to_host()
         errors = {}
         for k in np.flatnonzero(self.active):
             done, code = int(status[k, 0]), int(status[k, 1])
@@ -170,32 +236,6 @@ class Batch:
         return SimulationError(
             f"replica {k}: after step {step}: cell {code} inverted or its area became NaN; "
             f"the run is numerically unstable. {instability_cause(m, g)}")
-
-    def _opt_in_shared(self, args) -> None:
-        """Allow the kernel more than 48 kB of dynamic shared memory (large N)."""
-        if self._shared_opted_in or self.shared_bytes <= STATIC_SHARED_LIMIT:
-            return
-        if K.SIMULATED:
-            self._shared_opted_in = True
-            return
-        try:
-            from numba.cuda.cudadrv.driver import binding, driver
-
-            # the overload the launch will use: the dispatcher's own argument typing
-            kernel = K.brownian_batch.compile(tuple(K.brownian_batch.typeof_pyval(a)
-                                                    for a in args))
-            func = kernel._codelibrary.get_cufunc()
-            limit = cuda.get_current_device().MAX_SHARED_MEMORY_PER_BLOCK_OPTIN
-            if self.shared_bytes > limit:
-                raise ConfigError(f"batch: N = {self.n_cells} needs {self.shared_bytes} bytes "
-                                  f"of shared memory per block; this GPU gives {limit}")
-            attr = binding.CUfunction_attribute.CU_FUNC_ATTRIBUTE_MAX_DYNAMIC_SHARED_SIZE_BYTES
-            driver.cuKernelSetAttribute(attr, self.shared_bytes, func.handle, func.device.id)
-        except (AttributeError, ImportError, TypeError) as exc:
-            raise ConfigError(f"batch: N = {self.n_cells} needs {self.shared_bytes} bytes of "
-                              f"shared memory per block, more than {STATIC_SHARED_LIMIT}, and "
-                              f"this numba-cuda gives no way to allow it: {exc}") from None
-        self._shared_opted_in = True
 
     # ----------------------------------------------------------------- reading back
     def _download(self) -> dict[str, np.ndarray]:

@@ -12,10 +12,13 @@ B. T1s (thread 0 alone, as rare as they are): the candidates sorted shortest edg
    (ties by code), the CPU's order, then :mod:`vertexmix.topology`'s rules transcribed
    (same-step stamps, the triangle and ``MAX_SIDES`` rules, undo on a non-positive area);
    the area and perimeter of the four cells of each T1 are recomputed;
-C. vertices (thread ``t`` takes vertices ``t + m nt``, ``m < VERTS_PER_THREAD``): the force of
+C. vertices (thread ``t`` takes vertices ``t, t + nt, ...``): the force of
    :mod:`vertexmix.energy` gathered from the vertex's three cells in ``vertex_cells`` order,
    then the Euler-Maruyama move ``r + mu dt F + sqrt(2 mu T dt) xi`` and the wrap into the
-   box; the new positions wait in registers until every thread has read the old ones.
+   box; the new positions wait until every thread has read the old ones, the first
+   ``VERTS_PER_THREAD`` of a thread in its local buffer, any further ones (a block of fewer
+   than ``Nv / VERTS_PER_THREAD`` threads) in the replica's slice of the global positions,
+   which the launch rewrites from shared memory at its end anyway.
 
 Every sum runs in an order fixed by the topology, never by thread timing, so a replica's
 run is deterministic, and independent of the block size and of the other replicas. The
@@ -28,7 +31,7 @@ Shared memory of one block, for ``Nv`` vertices, ``Nc`` cells and ``MAX_SIDES = 
     int32    stamps (Nc), candidates (MAX_CANDIDATES), counters (2)
     int16    cell_vertices (Nc MAX_SIDES), vertex_cells (3 Nv), cell_nverts (Nc), types (Nc)
 
-which is 108 N + 3 kB bytes for N cells (Nv = 2 N): 45 kB at N = 400, 174 kB at N = 1600.
+which is 108 N + 3,080 bytes for N cells (Nv = 2 N): 46.3 kB at N = 400, 175.9 kB at N = 1600.
 
 Per-replica parameters, ``params[b]``: ``ka, kp, gamma, a0_0, a0_1, p0_0, p0_1, dt, mu, T,
 l_c, Lx, Ly`` (the ``PARAM_*`` indices). ``status[b] = (steps_done, code)`` with ``code`` -1 for
@@ -215,29 +218,37 @@ def brownian_batch(pos_g, cv_g, nverts_g, vc_g, types_g, params_g, keys_g, activ
                             area[c] = a
                             perim[c] = p
             cuda.syncthreads()
-        for m in range(VERTS_PER_THREAD):
-            v = t + m * nt
-            if v < nv:
-                fx, fy = _vertex_force(v, pos, cv, nverts, vc, types, area, perim, prm, ms,
-                                       lx, ly)
-                x = pos[2 * v] + move * fx
-                y = pos[2 * v + 1] + move * fy
-                if noise > 0.0:
-                    if given:
-                        zx = noise_g[b, s, v, 0]
-                        zy = noise_g[b, s, v, 1]
-                    else:
-                        zx, zy = normal_pair(key, np.uint64(step0 + s), np.uint64(v))
-                    x += noise * zx
-                    y += noise * zy
+        m = 0
+        for v in range(t, nv, nt):
+            fx, fy = _vertex_force(v, pos, cv, nverts, vc, types, area, perim, prm, ms,
+                                   lx, ly)
+            x = pos[2 * v] + move * fx
+            y = pos[2 * v + 1] + move * fy
+            if noise > 0.0:
+                if given:
+                    zx = noise_g[b, s, v, 0]
+                    zy = noise_g[b, s, v, 1]
+                else:
+                    zx, zy = normal_pair(key, np.uint64(step0 + s), np.uint64(v))
+                x += noise * zx
+                y += noise * zy
+            if m < VERTS_PER_THREAD:
                 newx[m] = wrap(x, lx)
                 newy[m] = wrap(y, ly)
+            else:  # beyond the buffer: the replica's global slice, rewritten at the end
+                pos_g[b, v, 0] = wrap(x, lx)
+                pos_g[b, v, 1] = wrap(y, ly)
+            m += 1
         cuda.syncthreads()
-        for m in range(VERTS_PER_THREAD):
-            v = t + m * nt
-            if v < nv:
+        m = 0
+        for v in range(t, nv, nt):
+            if m < VERTS_PER_THREAD:
                 pos[2 * v] = newx[m]
                 pos[2 * v + 1] = newy[m]
+            else:
+                pos[2 * v] = pos_g[b, v, 0]
+                pos[2 * v + 1] = pos_g[b, v, 1]
+            m += 1
         if t == 0:
             counters[NCAND] = 0
         cuda.syncthreads()

@@ -95,3 +95,21 @@ def philox_on_device(words: np.ndarray) -> np.ndarray:
     out = cuda.device_array((words.shape[0], 4), dtype=np.uint64)
     _philox_kernel[1, max(1, words.shape[0])](cuda.to_device(words), out)
     return out.copy_to_host()
+
+
+@cuda.jit
+def _normals_kernel(key, out):
+    v = cuda.grid(1)
+    if v < out.shape[1]:
+        for s in range(out.shape[0]):
+            out[s, v, 0], out[s, v, 1] = normal_pair(key, np.uint64(s), np.uint64(v))
+
+
+def normals_on_device(key: int, n_steps: int, n_vertices: int) -> np.ndarray:
+    """The kernel's normal variates ``(z_x, z_y)`` of vertices ``0 .. n_vertices - 1`` at
+    steps ``0 .. n_steps - 1`` for the replica key ``key``, computed on the device: an
+    array ``(n_steps, n_vertices, 2)`` (to check their moments)."""
+    out = cuda.device_array((n_steps, n_vertices, 2), dtype=np.float64)
+    threads = min(128, n_vertices)
+    _normals_kernel[-(-n_vertices // threads), threads](np.uint64(key), out)
+    return out.copy_to_host()
