@@ -6,9 +6,10 @@ eq. 5) gives ``D_s = MSD/(4 t)`` (eq. 6) and ``D_eff = D_s / (mu T)`` (eq. 7); a
 fluid-like for ``D_eff > 0.01``. The boundary at each Delta is where log10 D_eff crosses
 -2 along s_av, with its error propagated from those of the two points it lies between.
 
-The paper: the boundary for the monodisperse case is "near s_0 = 3.81"; "for Delta = 0.3,
-this boundary does not match up with the fluid-solid boundary for the monodisperse case"
-(compared here with vertexmix's own Delta = 0 boundary); "the fluid-like species in the
+The paper: "for Delta = 0.3, this boundary does not match up with the fluid-solid boundary
+for the monodisperse case" (of a self-propelled Voronoi model, "near s_0 = 3.81"; compared
+here with vertexmix's own Delta = 0 boundary, and that one with 3.81, near which the paper
+puts the vertex model's onset in Fig. S1a); "the fluid-like species in the
 mixture are sufficient to fluidize the entire tissue, which is additionally confirmed by
 analyzing the diffusivities of each component" (checked here on the solid component of the
 fluid-like solid-fluid mixtures: its own D_eff > 0.01).
