@@ -249,6 +249,31 @@ def test_a_run_folder_in_use_is_left_alone_and_retried_later(tmp_path):
     assert manifest["todo"] == [busy] and sweep.status_counts(manifest) == {"done": 8}
 
 
+def test_a_disk_too_small_before_the_run_is_an_interruption_and_seconds_are_its_own(
+        tmp_path):
+    """A run whose trajectory cannot fit on the disk (found before it starts) is
+    interrupted, as a disk that fills while it runs, and a plain rerun retries it; the
+    manifest's seconds of each done run are that run's own time, so with one worker they
+    add up to less than the sweep's wall time."""
+    path = tmp_path / "disk.toml"
+    path.write_text('[base]\ntissue = { cells = 36 }\ndynamics = { dt = 0.005 }\n'
+                    'run = { steps = 200, write_every = 100, checkpoint_every = 200 }\n'
+                    '[grid]\n"run.steps" = [200, 400, 1e15]\n')
+    spec = sweep.load(path)
+    out = tmp_path / "out"
+    t0 = time.perf_counter()
+    manifest = sweep.execute(spec, out, workers=1)
+    wall = time.perf_counter() - t0
+    entries = list(manifest["runs"].values())
+    big = [e for e in entries if e["point"]["run.steps"] == 1e15][0]
+    assert big["status"] == "interrupted", big
+    assert big["error"].startswith("OutputError") and "of disk" in big["error"]
+    done = [e["seconds"] for e in entries if e["status"] == "done"]
+    assert len(done) == 2 and all(s > 0 for s in done) and sum(done) < wall
+    again = sweep.execute(spec, out, workers=1, dry_run=True)
+    assert len(again["todo"]) == 1
+
+
 def _alive(pid):
     try:
         os.kill(pid, 0)

@@ -33,7 +33,7 @@ from . import config as cfgmod
 from .atomic import remove_leftovers, write_json, write_text
 from .build import check_cells
 from .claim import claim
-from .errors import ConfigError, TrajectoryError
+from .errors import ConfigError, OutputError, TrajectoryError
 from .io import CheckpointWriter, TrajectoryWriter, read_checkpoint, truncate_trajectory
 from .simulation import Simulation
 from .validate import check_disk, whole_number
@@ -81,17 +81,22 @@ largest_cluster_fraction (7 float64) and their steps."""
 
 
 def check_output_size(cfg: dict, out: Path, steps: int | None = None) -> None:
-    """Refuse a run whose tissue cannot fit in memory, or whose trajectory cannot fit on
-    ``out``'s disk (a lower bound: the positions of every frame)."""
+    """Refuse a run whose tissue cannot fit in memory (a ``ConfigError``), or whose
+    trajectory cannot fit on ``out``'s disk (a lower bound: the positions of every frame).
+    The disk is an :class:`OutputError`, as a disk that fills during the run is: in a
+    sweep both make the run *interrupted*, retried once space is freed."""
     total = cfg["run"]["steps"] if steps is None else steps
     cells = check_cells(cfg["tissue"]["cells"])
     frames = total // cfg["run"]["write_every"] + 2
     every = cfg["run"]["analyze_every"]
     samples = total // every + 2 if every else 0
-    check_disk(str(out / TRAJECTORY), frames * frame_bytes(cells) + samples * SAMPLE_BYTES,
-               out, f"{frames:,} frames of {cells:,} cells (run.steps / run.write_every + 2) "
-               f"and {samples:,} live-analysis samples; raise run.write_every or "
-               "run.analyze_every, or lower run.steps")
+    try:
+        check_disk(str(out / TRAJECTORY), frames * frame_bytes(cells) + samples * SAMPLE_BYTES,
+                   out, f"{frames:,} frames of {cells:,} cells (run.steps / run.write_every "
+                   f"+ 2) and {samples:,} live-analysis samples; free space, or raise "
+                   "run.write_every or run.analyze_every, or lower run.steps")
+    except ConfigError as exc:
+        raise OutputError(str(exc)) from None
 
 
 def _check_inputs(out: Path, inputs) -> None:

@@ -12,9 +12,10 @@ so a crash of the coordinator loses nothing. Rerunning the same sweep skips done
 resumes interrupted ones from their checkpoints (bit for bit the same as never stopping),
 and redoes failed ones only with ``retry_failed``. A run stopped by its surroundings (a
 killed or lost worker, a full disk or another file-system error, a folder in use by another
-process, no memory: :data:`TRANSIENT`) is *interrupted* and runs again on the next rerun;
-only the other errors (an unstable time step, a bad configuration), which the same run
-would meet again, make it *failed*.
+process, no memory: :data:`TRANSIENT`; a disk too small for the run before it starts is the
+same :class:`~vertexmix.errors.OutputError` as one that fills during it) is *interrupted*
+and runs again on the next rerun; only the other errors (an unstable time step, a bad
+configuration), which the same run would meet again, make it *failed*.
 
 Claims (:mod:`vertexmix.claim`): the coordinator holds ``OUT`` for the sweep's lifetime
 (a second ``vertexmix sweep`` on it is refused), each run holds its run folder. A claim
@@ -102,6 +103,14 @@ def run_one(spec: RunSpec, root: str) -> dict:
     if sim is None:
         sim = run_folder(spec.config, folder, overwrite=True)
     return write_result(spec, folder, sim)
+
+
+def _timed_run(spec: RunSpec, root: str) -> tuple[dict, float]:
+    """:func:`run_one` in a worker, with the seconds it took there (the run's own time,
+    not the time the run waited in the pool's queue)."""
+    t0 = time.perf_counter()
+    result = run_one(spec, root)
+    return result, time.perf_counter() - t0
 
 
 def write_result(spec: RunSpec, folder: Path, sim) -> dict:
@@ -286,16 +295,14 @@ def _run_local(todo: list[RunSpec], out: Path, manifest: dict, workers: int, bar
         broken = []
         with ProcessPoolExecutor(max_workers=min(workers, len(pending)), mp_context=ctx,
                                  initializer=_die_with, initargs=(os.getpid(),)) as pool:
-            started = time.perf_counter()
-            futures = {pool.submit(run_one, s, str(out)): s for s in pending}
+            futures = {pool.submit(_timed_run, s, str(out)): s for s in pending}
             for s in pending:
                 manifest["runs"][s.run_id]["status"] = "running"
             _save(out, manifest)
             for fut in as_completed(futures):
                 spec = futures[fut]
                 try:
-                    fut.result()
-                    _finish(manifest, spec, None, time.perf_counter() - started)
+                    _finish(manifest, spec, None, fut.result()[1])
                 except BrokenProcessPool:
                     manifest["runs"][spec.run_id]["status"] = "interrupted"
                     broken.append(spec)
@@ -329,8 +336,7 @@ def _run_dask(todo: list[RunSpec], out: Path, manifest: dict, scheduler: str, ba
         raise ConfigError("--scheduler needs dask.distributed: pip install "
                           "'vertexmix[cluster]'") from None
     with Client(scheduler, timeout="30s") as client:
-        started = time.perf_counter()
-        futures = {client.submit(run_one, s, str(out.resolve()), pure=False,
+        futures = {client.submit(_timed_run, s, str(out.resolve()), pure=False,
                                  key=f"vertexmix-{s.run_id}"): s for s in todo}
         for s in todo:
             manifest["runs"][s.run_id]["status"] = "running"
@@ -338,8 +344,7 @@ def _run_dask(todo: list[RunSpec], out: Path, manifest: dict, scheduler: str, ba
         for fut in dask_completed(list(futures)):
             spec = futures[fut]
             try:
-                fut.result()
-                _finish(manifest, spec, None, time.perf_counter() - started)
+                _finish(manifest, spec, None, fut.result()[1])
             except Exception as exc:  # noqa: BLE001 - one run's failure is recorded
                 _finish(manifest, spec, exc, 0.0)
             _save(out, manifest)
