@@ -35,6 +35,7 @@ import numpy as np
 
 from ..atomic import savefig, write_text
 from ..errors import ConfigError
+from ..sweep.collect import flatten
 
 SCALES = ("quick", "paper", "tiny")
 TAU_S0 = 1000.0
@@ -300,7 +301,7 @@ class SweepData:
         rows = []
         for a in self.analyses(point):
             flat: dict = {}
-            _flatten("", a.summary(), flat)
+            flatten("", a.summary(), flat)
             rows.append(flat)
         return rows
 
@@ -346,14 +347,6 @@ class SweepData:
     def trajectories(self, point: dict) -> list[Path]:
         return [self.folder / "runs" / r["run_id"] / "trajectory.h5"
                 for r in self.runs_at(point)]
-
-
-def _flatten(prefix: str, value, out: dict) -> None:
-    if isinstance(value, dict):
-        for k, v in value.items():
-            _flatten(f"{prefix}.{k}" if prefix else str(k), v, out)
-    elif isinstance(value, (int, float, str, bool)) or value is None:
-        out[prefix] = value
 
 
 def _same(a, b) -> bool:

@@ -32,10 +32,13 @@ from .spec import run_id
 RUN_KEYS = ("run_id", "status", "replica", "seed")
 
 
-def _flatten(prefix: str, value, out: dict) -> None:
+def flatten(prefix: str, value, out: dict) -> None:
+    """Put the scalars (numbers, strings, booleans, None) of the nested dict ``value`` into
+    ``out`` under dotted keys (``{"a": {"b": 1}}`` gives ``out["a.b"] = 1``, with
+    ``prefix`` before them); lists and other values are left out."""
     if isinstance(value, dict):
         for k, v in value.items():
-            _flatten(f"{prefix}.{k}" if prefix else str(k), v, out)
+            flatten(f"{prefix}.{k}" if prefix else str(k), v, out)
     elif isinstance(value, (int, float, str, bool)) or value is None:
         out[prefix] = value
 
@@ -50,9 +53,9 @@ def _rows(out: Path, manifest: dict) -> list[dict]:
         if result_path.exists():
             result = json.loads(result_path.read_text())
             row["status"] = "done"
-            _flatten("", result.get("summary", {}), row)
+            flatten("", result.get("summary", {}), row)
             analysis = {k: v for k, v in result.get("analysis", {}).items() if k != "files"}
-            _flatten("", analysis, row)
+            flatten("", analysis, row)
         rows.append(row)
     return rows
 
