@@ -249,6 +249,27 @@ def _sweep_on_gpu() -> dict:
             "batches": len(list((out / "gpu").iterdir()))}
 
 
+def _open_files(root: Path, n: int) -> dict:
+    """A batch of ``n`` tiny replicas into folders under ``root`` (for the open-file limit)."""
+    import resource
+
+    from vertexmix import config as cfgmod
+    from vertexmix.errors import ConfigError
+    from vertexmix.gpu import run_batch
+
+    configs = [cfgmod.validate({"tissue": {"cells": N_CELLS},
+                                "run": {"steps": 2, "seed": s, "write_every": 2,
+                                        "checkpoint_every": 2}}) for s in range(n)]
+    root.mkdir()
+    try:
+        sims = run_batch(configs, [root / f"r{k}" for k in range(n)], root / "batch.h5",
+                         threads=4)
+    except ConfigError as exc:
+        return {"error": str(exc), "written": sorted(p.name for p in root.iterdir())}
+    return {"error": None, "done": sum(s.step == 2 for s in sims),
+            "limit": resource.getrlimit(resource.RLIMIT_NOFILE)[0]}
+
+
 def _killed_and_resumed() -> dict:
     """A batch run straight through, and the same killed after two launches and resumed."""
     import tempfile
@@ -436,5 +457,33 @@ def test_backend_gpu_without_a_gpu_is_one_clear_error(tmp_path, command):
     assert not (tmp_path / "out").exists()  # nothing written: no manifest, no run folder
 
 
+@pytest.mark.parametrize("ulimit", ["-Sn", "-n"])
+def test_batch_and_the_open_file_limit(tmp_path, ulimit):
+    """100 replicas hold 200 files open, beyond ``ulimit -n 160``: with the hard limit left
+    high the batch raises the soft one and runs; with both at 160, one clear error first."""
+    pytest.importorskip("numba_cuda", reason="the GPU backend needs numba-cuda")
+    import resource
+
+    if resource.getrlimit(resource.RLIMIT_NOFILE)[1] < 1024:
+        pytest.skip("this machine's hard limit on open files is below 1024")
+    out = tmp_path / "fds.json"
+    cmd = (f"ulimit {ulimit} 160 && exec {sys.executable} {__file__} fds "
+           f"{tmp_path / 'runs'} 100 {out}")
+    proc = subprocess.run(["bash", "-c", cmd], env=dict(os.environ, NUMBA_ENABLE_CUDASIM="1"),
+                          capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    r = json.loads(out.read_text())
+    if ulimit == "-Sn":
+        assert r["error"] is None and r["done"] == 100 and r["limit"] > 160, r
+    else:
+        assert r["error"].startswith("batch: 100 replicas hold 200 files open"), r
+        assert "limit of 160" in r["error"] and "\n" not in r["error"], r
+        assert r["written"] == [], r  # refused before any folder was claimed
+
+
 if __name__ == "__main__":
-    Path(sys.argv[1]).write_text(json.dumps(simulate()))
+    if sys.argv[1] == "fds":
+        result = _open_files(Path(sys.argv[2]), int(sys.argv[3]))
+        Path(sys.argv[4]).write_text(json.dumps(result))
+    else:
+        Path(sys.argv[1]).write_text(json.dumps(simulate()))

@@ -22,6 +22,8 @@ from __future__ import annotations
 
 import contextlib
 import json
+import os
+import resource
 import time
 from collections.abc import Sequence
 from pathlib import Path
@@ -43,6 +45,38 @@ from .rng import replica_key
 BATCH_SCHEMA = "vertexmix-gpu-batch"
 SHARED_KEYS = ("tissue.cells", "run.steps", "run.write_every", "run.checkpoint_every",
                "run.analyze_every")
+FILES_PER_REPLICA = 2
+"""Files a replica holds open for the whole batch: its folder's claim and its trajectory."""
+FILES_SPARE = 64
+"""Open files kept free beside the batch's (checkpoints, HDF5, the CUDA driver)."""
+
+
+def open_file_limit() -> int:
+    """The soft limit on open files (``ulimit -n``), first raised to the hard limit."""
+    soft, hard = resource.getrlimit(resource.RLIMIT_NOFILE)
+    if soft != hard:
+        with contextlib.suppress(ValueError, OSError):
+            resource.setrlimit(resource.RLIMIT_NOFILE, (hard, hard))
+    return resource.getrlimit(resource.RLIMIT_NOFILE)[0]
+
+
+def max_replicas() -> int:
+    """The largest batch the open-file limit allows now (:func:`open_file_limit`, less the
+    files open already and ``FILES_SPARE``)."""
+    limit = open_file_limit()
+    in_use = len(os.listdir("/proc/self/fd")) if os.path.isdir("/proc/self/fd") else 0
+    return max(0, (limit - in_use - FILES_SPARE) // FILES_PER_REPLICA)
+
+
+def check_open_files(n_replicas: int) -> None:
+    """A ConfigError, before anything is opened, when ``n_replicas`` exceed :func:`max_replicas`."""
+    room = max_replicas()
+    if n_replicas > room:
+        raise ConfigError(f"batch: {n_replicas} replicas hold {FILES_PER_REPLICA * n_replicas} "
+                          f"files open (a claim and a trajectory each), more than the open-file "
+                          f"limit of {open_file_limit()} (ulimit -n, already raised to its hard "
+                          f"limit) allows beside the {FILES_SPARE} spare: at most {room} "
+                          "replicas per batch; raise the hard limit or run smaller batches")
 
 
 def _check_shared(configs: Sequence[dict]) -> None:
@@ -102,6 +136,7 @@ def run_batch(configs: Sequence[dict], folders: Sequence[str | Path], checkpoint
         raise ConfigError(f"batch: expected one folder per configuration ({len(configs)} "
                           f"configurations, {len(folders)} folders)")
     _check_shared(configs)
+    check_open_files(len(configs))
     built = [cfgmod.build(c) for c in configs]
     step, arrays, errors = 0, None, {}
     if resume and overwrite:
