@@ -77,6 +77,18 @@ def test_ring_measurement_and_own_labels_round_trip(coculture, tmp_path, capsys)
     with LabelStack(tmp_path / "o" / "labels.tif") as ls:
         lab = ls.frame(0)
     assert lab.max() == own["frames"][0]["n_nuclei"] and lab.shape == frame.nuclear.shape
+    # ... and measure the same: centroids, types and DP (one illumination estimate)
+    back = _json(capsys, ["experiment", "images", str(d / "stack.tif"), "--labels",
+                          str(tmp_path / "o" / "labels.tif"), "--out", str(tmp_path / "b"),
+                          "--json", "--null", "0", "--no-progress"])
+    a = np.loadtxt(tmp_path / "o" / "nuclei.csv", delimiter=",", skiprows=1)
+    b = np.loadtxt(tmp_path / "b" / "nuclei.csv", delimiter=",", skiprows=1)
+    np.testing.assert_allclose(b[:, 1:3], a[:, 1:3], atol=1e-6)
+    np.testing.assert_array_equal(b[:, 3], a[:, 3])
+    (fa,), (fb,) = own["frames"], back["frames"]
+    assert fb["n_by_type"] == fa["n_by_type"]
+    for k in ("0", "1"):
+        assert fb["dp_by_type"][k] == pytest.approx(fa["dp_by_type"][k], abs=1e-12)
 
 
 def test_relabel_and_bad_label_files(tmp_path):

@@ -18,10 +18,15 @@ scikit-image:
    pure noise has no nuclei.
 
 For each nucleus it records the centroid (px; ``x`` = column, ``y`` = row, pixel centres
-at integers), the area (px^2) and the mean type-channel intensity inside the nucleus,
-minus the camera offset (by default the nuclear channel's dark level, the same camera;
-floored at 5 % of the median) and divided by the same illumination estimate
-(``intensity``), and without that correction (``intensity_raw``). ``diameter`` is
+at integers, weighted by the flat-fielded nuclear channel), the area (px^2) and the mean
+type-channel intensity inside the nucleus, minus the camera offset (by default the
+nuclear channel's dark level, the same camera; floored at 5 % of the median) and divided
+by the illumination (``intensity``), and without that correction (``intensity_raw``).
+Once the nuclei are found, the illumination of these measurements is re-estimated from
+the nuclear pixels only (a normalised convolution of width 4 nuclear diameters), so that
+sparse regions and the field's edge do not look dim; :func:`measure_nuclei` measures a
+given label image the same way, so that the frame's own labels given back measure the
+same. ``diameter`` is
 estimated from the median area of the thresholded objects when not given. With ``ring =
 R`` px the type channel is measured instead in a ring around each nucleus: the pixels
 within ``R`` px of it that belong to no nucleus and are nearer to it than to any other
@@ -187,8 +192,8 @@ def segment_nuclei(nuclear: np.ndarray, type_channel: np.ndarray | None = None, 
     lut = np.zeros(area.shape[0], dtype=np.int32)
     lut[keep] = np.arange(1, int(keep.sum()) + 1)
     labels = lut[labels]
-    return _measure(labels, int(keep.sum()), flat, illum, dark, type_channel, type_dark,
-                    ring, float(diameter), keep_labels)
+    return _measure_labels(labels, int(keep.sum()), sm, dark, type_channel, type_dark, ring,
+                           float(diameter), keep_labels)
 
 
 def _flatfield(nuc: np.ndarray, sigma: float, diameter: float | None, source: str):
@@ -272,13 +277,29 @@ def measure_nuclei(labels: np.ndarray, nuclear: np.ndarray,
     n = int(lab.max()) if lab.size else 0
     if n == 0:
         raise ConfigError(f"{source}: the label image holds no nuclei (all zero)")
-    area = np.bincount(lab.ravel(), minlength=n + 1)[1:]
-    diameter = 2.0 * float(np.sqrt(np.median(area) / np.pi))
+    diameter = _label_diameter(lab, n)
     sm, dark, _ = _flatfield(np.asarray(nuclear), sigma, diameter, source)
-    # the nuclei are known: the illumination is the local mean brightness of nuclear
-    # pixels only (a normalised convolution), not diluted by the space between nuclei
+    return _measure_labels(lab, n, sm, dark, type_channel, type_dark, ring, diameter,
+                           keep_labels)
+
+
+def _label_diameter(lab: np.ndarray, n: int) -> float:
+    """The diameter of a disc of the median area of the nuclei ``1..n`` of ``lab``, px."""
+    area = np.bincount(lab.ravel(), minlength=n + 1)[1:]
+    return 2.0 * float(np.sqrt(np.median(area) / np.pi))
+
+
+def _measure_labels(lab: np.ndarray, n: int, sm: np.ndarray, dark: float,
+                    type_channel: np.ndarray | None, type_dark: float | None, ring: float,
+                    diameter: float, keep_labels: bool) -> Nuclei:
+    """:func:`_measure` of the known nuclei ``1..n`` of ``lab`` on the smoothed,
+    dark-subtracted nuclear channel ``sm``. The illumination is the local mean brightness
+    of nuclear pixels only (a normalised convolution of width 4 nuclear diameters, the
+    diameter of the labels' median area), not diluted by the space between nuclei. Both
+    :func:`segment_nuclei` (once its nuclei are found) and :func:`measure_nuclei` measure
+    through here, so a frame's own labels given back give the same measurements."""
     inside = (lab > 0).astype(np.float32)
-    width = 4.0 * diameter
+    width = 4.0 * _label_diameter(lab, n)
     den = _illumination(inside, width)
     num = _illumination(sm * inside, width)
     typical = float(np.sum(sm * inside) / max(float(inside.sum()), 1.0))
