@@ -113,11 +113,13 @@ def _cpu_and_gpu(tissues, model, integrator, steps, threads=8, watch=None):
         cpu.append(sim)
     batch = Batch(tissues, [model] * len(tissues), [integrator] * len(tissues),
                   list(range(len(tissues))), threads=threads)
-    batch.advance(steps, noise=np.stack(noise))
+    errors = batch.advance(steps, noise=np.stack(noise), raise_errors=False)
     out = {}
     for k, sim in enumerate(cpu):
         g = batch.tissue(k)
-        out[k] = {"dpos": float(np.abs(g.positions - sim.tissue.positions).max()),
+        # a replica stopped by an error ends at another state, so dpos shows it too
+        out[k] = {"gpu_error": str(errors[k]) if k in errors else None,
+                  "dpos": float(np.abs(g.positions - sim.tissue.positions).max()),
                   "same_topology": bool(np.array_equal(g.cell_vertices, sim.tissue.cell_vertices)
                                         and np.array_equal(g.vertex_cells,
                                                            sim.tissue.vertex_cells)),
