@@ -7,6 +7,7 @@ import time
 from pathlib import Path
 
 import vertexmix
+from vertexmix.numba_cache import source_key
 
 COMPILE = "from vertexmix.geometry import wrap; assert wrap(1.5, 1.0) == 0.5"
 """The smallest kernel of vertexmix (a scalar njit), compiled and cached in about 1 s."""
@@ -30,8 +31,8 @@ def _without_cache_dir(tmp_path) -> dict:
 
 def _expected(tmp_path) -> str:
     if sys.platform == "darwin":
-        return str(tmp_path / "Library" / "Caches" / "vertexmix" / "numba")
-    return str(tmp_path / "vertexmix" / "numba")
+        return str(tmp_path / "Library" / "Caches" / "vertexmix" / "numba" / source_key())
+    return str(tmp_path / "vertexmix" / "numba" / source_key())
 
 
 def test_default_is_the_user_cache_folder(tmp_path):
@@ -64,3 +65,19 @@ def test_kernels_are_cached_in_the_chosen_folder(tmp_path):
 
 def test_kernels_are_cached_in_the_user_cache_folder_by_default(tmp_path):
     _compiled_into(Path(_expected(tmp_path)), _without_cache_dir(tmp_path))
+
+
+def test_the_default_folder_changes_with_any_source_file(tmp_path, monkeypatch):
+    """numba does not notice a changed callee in another file; the key does."""
+    import vertexmix.numba_cache as nc
+
+    pkg = tmp_path / "pkg"
+    (pkg / "sub").mkdir(parents=True)
+    (pkg / "a.py").write_text("x = 1\n")
+    (pkg / "sub" / "b.py").write_text("y = 2\n")
+    monkeypatch.setattr(nc, "PACKAGE", pkg)
+    first = nc.source_key()
+    assert nc.source_key() == first
+    (pkg / "sub" / "b.py").write_text("y = 3\n")
+    os.utime(pkg / "sub" / "b.py", ns=(1, 1))
+    assert nc.source_key() != first
