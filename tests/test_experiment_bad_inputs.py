@@ -63,6 +63,14 @@ CASES = [  # (command, arguments after the command; {d} is the inputs folder), c
     (N, ["{d}/nuc.csv", "--types", "A"], "--types"),
     (N, ["{d}/nuc.csv", "--threshold", "3"], "--classify-column"),
     (N, ["{d}/nuc.csv", "--classify-column", "nope"], "'nope'"),
+    (N, ["{d}/nuc.csv", "--names", "A", "A"], "--names 'A' 'A': the two types need two"),
+    (N, ["{d}/nuc.csv", "--names", "", ""], "a type name is blank"),
+    (N, ["{d}/nuc.csv", "--names", "A", " "], "a type name is blank"),
+    (IM, ["{d}/stack.tif", "--ring", "1e9"], "--ring 1e+09: wider than the image"),
+    (IM, ["{d}/stack.tif", "--names", "A", "A"], "--names"),
+    (S, ["{d}/out.csv", "--names", "A", "A"], "--names"),
+    (Y, ["--out", "{d}/nuc.csv"], "nuc.csv: exists and is not a folder"),
+    (N, ["{d}/nuc.csv", "--out", "{d}/nuc.csv"], "nuc.csv: exists and is not a folder"),
     (S, ["{d}/out.csv", "--types", "7"], "--types"),
     (S, ["{d}/out.csv", "--tolerance", "-1"], "--tolerance"),
     (S, ["{d}/out.csv", "--tolerance", "nan"], "--tolerance"),
@@ -81,7 +89,10 @@ CASES = [  # (command, arguments after the command; {d} is the inputs folder), c
                          ids=[f"{c}-{' '.join(a)[-40:]}" for c, a, _ in CASES])
 def test_bad_input(inputs, tmp_path, capsys, command, argv, culprit):
     out = tmp_path / "out"
-    args = ["experiment", command, *(a.format(d=inputs) for a in argv), "--out", str(out)]
+    before = {p.name: p.read_bytes() for p in inputs.iterdir()}
+    args = ["experiment", command, *(a.format(d=inputs) for a in argv)]
+    if "--out" not in argv:
+        args += ["--out", str(out)]
     try:
         rc = main(args)
     except SystemExit as exc:  # argparse's usage errors
@@ -91,3 +102,27 @@ def test_bad_input(inputs, tmp_path, capsys, command, argv, culprit):
     assert rc == 2 and len(lines) == 1 and cap.out == "", cap.err
     assert lines[0].startswith("vertexmix: error:") and culprit in lines[0]
     assert not out.exists() or not any(out.iterdir())
+    assert {p.name: p.read_bytes() for p in inputs.iterdir()} == before
+
+
+def test_a_control_that_demixes_is_warned_of(inputs, tmp_path, capsys):
+    """A monotypic control has two dye populations by design (docs/experiment.md), so a
+    random one passes; a demixed one (types by side), or the sample itself, is warned of."""
+    rows = (inputs / "nuc.csv").read_text().splitlines()
+    sides = tmp_path / "sides.csv"
+    sides.write_text("\n".join([rows[0]] + [
+        r.rsplit(",", 1)[0] + ("," + str(int(float(r.split(",")[1]) < 60))) for r in rows[1:]])
+        + "\n")
+    for control, needle in ((inputs / "nuc.csv", "the sample's own file"),
+                            (sides, "departs from 0"), (None, None)):
+        out = tmp_path / f"o_{needle is None}_{getattr(control, 'stem', '')}"
+        if control is None:  # a random, well-mixed control of its own file
+            control = tmp_path / "mixed.csv"
+            control.write_text((inputs / "nuc.csv").read_text())
+        assert main(["experiment", "nuclei", str(inputs / "nuc.csv"), "--control",
+                     f"c={control}", "--out", str(out), "--null", "200"]) == 0
+        err = capsys.readouterr().err
+        if needle is None:
+            assert "control c" not in err, err
+        else:
+            assert "warning: control c" in err and needle in err, err

@@ -343,6 +343,15 @@ def test_bad_run_input_is_one_line_naming_it_and_writes_nothing(tmp_path, capsys
     assert list(tmp_path.iterdir()) == []
 
 
+def test_a_run_without_t1s_says_so(tmp_path, capsys):
+    assert main(["run", "--out", str(tmp_path / "r"), "--steps", "10", "--cells", "16",
+                 "--l-c", "0", "--json"]) == 0
+    cap = capsys.readouterr()
+    note = [line for line in cap.err.splitlines() if line.startswith("vertexmix: note:")]
+    assert len(note) == 1 and "T1 transitions are off" in note[0], cap.err
+    assert json.loads(cap.out)["t1_count"] == 0
+
+
 BAD_OTHER = [
     (["demo", "--steps", "inf"], "--steps"),
     (["demo", "--steps", "1e30"], "--steps"),

@@ -38,6 +38,31 @@ def _finite(name):
     return argtype(real_number, name)
 
 
+def _out_folder(text: str) -> Path:
+    """``--out``: a folder, created when missing; an existing file is refused by name."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError("the output folder name is empty")
+    path = Path(text)
+    if path.exists() and not path.is_dir():
+        raise argparse.ArgumentTypeError(f"{text}: exists and is not a folder; give a folder "
+                                         "(it is created when missing)")
+    return path
+
+
+def check_names(names) -> None:
+    """``--names T0 T1``: two different, non-blank names (figures and text tell the types
+    apart by them)."""
+    from ..errors import ConfigError
+
+    if names is None:
+        return
+    if any(not n.strip() for n in names):
+        raise ConfigError(f"--names {' '.join(map(repr, names))}: a type name is blank")
+    if names[0].strip() == names[1].strip():
+        raise ConfigError(f"--names {' '.join(map(repr, names))}: the two types need two "
+                          "different names")
+
+
 def register(subparsers) -> None:
     p = subparsers.add_parser("experiment", help="analyse microscopy data (nuclei, images, "
                               "cell shapes)", description=__doc__,
@@ -46,7 +71,7 @@ def register(subparsers) -> None:
 
     def common(q, analysis=True, pixel_help="µm per pixel (lengths then in µm; default: "
                "from the image's OME or ImageJ metadata, else px)"):
-        q.add_argument("--out", required=True, type=Path, metavar="DIR",
+        q.add_argument("--out", required=True, type=_out_folder, metavar="DIR",
                        help="output folder (created; nothing is written there unless every "
                             "input is valid)")
         q.add_argument("--pixel-size", type=_positive("--pixel-size"), default=None,
@@ -187,6 +212,7 @@ def _run(module: str, name: str):
     def call(args) -> int:
         import importlib
 
+        check_names(getattr(args, "names", None))
         return getattr(importlib.import_module(f"vertexmix.commands.{module}"), name)(args)
 
     return call

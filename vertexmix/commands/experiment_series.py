@@ -62,6 +62,55 @@ def _classify_kw(args) -> dict:
             "bright_type": 1 if args.bright_type is None else args.bright_type}
 
 
+CONTROL_SDS = 3.0
+"""A control frame departs from DP = 0 when some type's DP exceeds this many noise SDs
+(``dp_null_sd``, random relabellings of the same nuclei)."""
+
+
+def _check_controls(controls: dict, sample: Path) -> None:
+    """Warn of a control that does not behave as one. A monotypic control (one cell type,
+    half tagged with a second dye; the paper's Fig. 6e, S11a) has two dye populations by
+    design, so two types are expected; what it must not show is demixing: its DP stays at
+    0. A control whose DP departs from 0 by more than :data:`CONTROL_SDS` noise SDs in
+    most frames (a two-cell-type sample given as control, say) is warned of, and so is a
+    control that is the sample's own file. Without ``--null`` runs there is no noise SD,
+    and only the file is checked."""
+    import os
+    import warnings
+
+    from ..errors import VertexmixWarning
+
+    for name, res in controls.items():
+        with_sd = [o for o in res.frames
+                   if all(np.isfinite(o.dp_null_sd.get(b, np.nan)) for b in (0, 1))]
+        off = [o.frame for o in with_sd
+               if any(abs(o.dp_by_type[b]) > CONTROL_SDS * o.dp_null_sd[b] for b in (0, 1))]
+        why = []
+        try:
+            if os.path.samefile(res.source, sample):
+                why.append("it is the sample's own file")
+        except OSError:
+            pass
+        if with_sd and 2 * len(off) > len(with_sd):
+            why.append(f"its DP departs from 0 by more than {CONTROL_SDS:g} noise SDs in "
+                       f"{len(off)} of {len(with_sd)} frames")
+        if why:
+            warnings.warn(f"control {name} ({res.source}): {'; '.join(why)}; a monotypic "
+                          "control (one cell type, half tagged with a second dye) shows DP "
+                          "near 0: is it a two-type sample?", VertexmixWarning, stacklevel=2)
+
+
+def _check_ring(ring, stacks: dict) -> None:
+    """A ring (px) wider than the image is no ring around a nucleus: refuse it by name."""
+    if not ring:
+        return
+    for st in stacks.values():
+        h, w = st.shape
+        if ring > max(h, w):
+            raise ConfigError(f"--ring {ring:g}: wider than the image {st.path} ({w} x {h} "
+                              "px); the ring is the cytoplasm around a nucleus, a few px")
+
+
 def _names(args, labels=None) -> tuple[str, str]:
     if args.names:
         return tuple(args.names)
@@ -207,7 +256,8 @@ def run_nuclei(args) -> int:
                                           classify_column=args.classify_column,
                                           **_classify_kw(args))
                    for name, tab in tables.items()}
-    main = results.pop("sample")
+        main = results.pop("sample")
+        _check_controls(results, Path(args.table))
     names = _names(args, main_tab.type_labels)
     outputs: list[str] = []
     summary = {"command": "nuclei", "table": main_tab.describe(),
@@ -250,6 +300,7 @@ def run_images(args) -> int:
             frames[name] = parse_frames(args.frames, stacks[name].n_frames, str(p))
         if args.labels is not None:
             labels = LabelStack(args.labels)
+        _check_ring(args.ring, stacks)
         _check_bins(args, len(frames["sample"]))
         units = _units(args, stacks["sample"].metadata)
         kw = {**seg, "keep_labels": labels is None, "labels": labels}
@@ -260,6 +311,8 @@ def run_images(args) -> int:
                 st, frames=frames[name], time_step=units["time_step"], n_null=args.null,
                 progress=not args.no_progress, **_classify_kw(args), **kw)
                 for name, st in stacks.items()}
+            _check_controls({k: v for k, v in results.items() if k != "sample"},
+                            Path(args.stack))
         outputs = _write_images(args, stacks, results, names)
     finally:
         for st in stacks.values():

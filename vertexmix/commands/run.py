@@ -57,6 +57,10 @@ def main(args) -> int:
                   f"{out}; ignoring {', '.join(ignored)}", file=sys.stderr)
     else:
         cfg = config_from_args(args)
+        if cfg["dynamics"]["l_c"] == 0:
+            print("vertexmix: note: dynamics.l_c = 0: no edge is ever shorter than the T1 "
+                  "threshold, so T1 transitions are off (the topology stays fixed)",
+                  file=sys.stderr)
     progress = not args.no_progress and not args.json and sys.stderr.isatty()
     sim = run_folder(cfg, out, resume=args.resume, overwrite=args.overwrite,
                      progress=progress, steps=steps,
