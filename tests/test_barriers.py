@@ -64,7 +64,14 @@ def test_tissue_barrier_and_class_sample():
     assert p.barrier == pytest.approx(p.energies[-1] - p.e0)
     assert p.lengths[-1] == 0.0 and ZERO_LENGTH < 1e-10
     s = B.sample_class(model, "00|01", 3, n_cells=40, seed=2, n_steps=8)
-    assert s.barriers.size == 3 and np.isfinite(s.mean) and np.isfinite(s.se)
+    assert s.barriers.size == 3 and np.isfinite(s.mean) and np.isfinite(s.se_edges)
+    assert s.n_tissues == 1 and np.isnan(s.se)  # one tissue: no error between tissues
+    m = B.sample_class(model, "00|01", 3, n_cells=40, seed=2, n_steps=8, per_tissue=1)
+    assert m.n_tissues == 3 and list(m.tissues) == [0, 1, 2]
+    # three tissues of one edge each: the cluster error is the plain one over edges
+    assert m.se == pytest.approx(m.se_edges)
+    with pytest.raises(ConfigError, match="per_tissue"):
+        B.sample_class(model, "00|01", 3, n_cells=40, per_tissue=0)
     d = B.signed_disparity(model, "00|01")
     assert d["delta_s"] == pytest.approx(0.1) and d["role"] == "end"
     assert B.signed_disparity(model, "11|01")["delta_s"] == pytest.approx(-0.1)

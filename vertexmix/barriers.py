@@ -203,9 +203,15 @@ def edge_barrier(tissue: Tissue, model: VertexModel, index: int, *, relaxed: boo
 @dataclass
 class ClassSample:
     """Barriers of many edges of one class: ``barriers`` of the converged profiles (the
-    relaxed tissue and the final minimization both converged), their ``mean`` and
-    standard error ``se``, every profile in ``profiles``, ``n_unconverged`` profiles left
-    out, and the number of tissues used."""
+    relaxed tissue and the final minimization both converged) and the tissue each came
+    from (``tissues``), their ``mean`` and standard error ``se``, every profile in
+    ``profiles``, ``n_unconverged`` profiles left out, and the number of tissues used.
+
+    The edges of one tissue are not independent: in an annealed fluid tissue many give the
+    same barrier to 1e-10 (docs/landscape.md). ``se`` is therefore the cluster-robust
+    error over tissues, ``sqrt(T/(T-1) sum_t n_t^2 (m_t - m)^2) / n`` (``n_t`` converged
+    edges of mean ``m_t`` in tissue ``t``, ``T`` tissues, ``n`` edges): NaN from a single
+    tissue; ``se_edges`` is the naive ``std / sqrt(n)`` over edges."""
 
     class_name: str
     barriers: np.ndarray
@@ -215,6 +221,7 @@ class ClassSample:
     anneal_dt_used: float = float("nan")
     """The smallest annealing step used (:mod:`vertexmix.anneal`: halved after an
     inverted cell)."""
+    tissues: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
 
     @property
     def mean(self) -> float:
@@ -222,6 +229,17 @@ class ClassSample:
 
     @property
     def se(self) -> float:
+        n = self.barriers.size
+        ids = np.unique(self.tissues)
+        if n < 2 or ids.size < 2:
+            return float("nan")
+        m = self.barriers.mean()
+        s2 = sum((self.tissues == t).sum() ** 2
+                 * (self.barriers[self.tissues == t].mean() - m) ** 2 for t in ids)
+        return float(np.sqrt(ids.size / (ids.size - 1) * s2) / n)
+
+    @property
+    def se_edges(self) -> float:
         n = self.barriers.size
         return float(self.barriers.std(ddof=1) / np.sqrt(n)) if n > 1 else float("nan")
 
@@ -233,6 +251,7 @@ class ClassSample:
         d = {"class": self.class_name, "n_edges": len(self.profiles),
              "n_converged": int(self.barriers.size), "n_unconverged": self.n_unconverged,
              "converged_fraction": self.converged_fraction, "mean": self.mean, "se": self.se,
+             "se_edges": self.se_edges,
              "n_tissues": self.n_tissues, "anneal_dt_used": self.anneal_dt_used}
         if profiles:
             d["profiles"] = [p.as_dict()["profile"] for p in self.profiles]
@@ -263,13 +282,15 @@ def _tissue_barriers(args) -> tuple[list, int]:
 def sample_class(model: VertexModel, name: str, n_edges: int = 250, *, n_cells: int = 80,
                  seed: int = 0, tissue: Tissue | None = None, max_tissues: int = 1000,
                  n_steps: int = DEFAULT_STEPS, fire: FIRE = BARRIER_FIRE,
-                 anneal: Anneal = TABLE_ANNEAL, workers: int = 1) -> ClassSample:
+                 anneal: Anneal = TABLE_ANNEAL, per_tissue: int | None = None,
+                 workers: int = 1) -> ClassSample:
     """Barriers of ``n_edges`` random edges of class ``name``.
 
     With ``tissue`` given, edges come from that one tissue (annealed and relaxed first; at
     most as many as it has). Otherwise from fresh random tissues of ``n_cells`` cells with
     random 50:50 types (as in the paper: N = 80, 250 edges), each annealed and relaxed
-    (:func:`relax`), until ``n_edges`` are done. Tissue ``m`` is built from the seeds
+    (:func:`relax`), until ``n_edges`` are done, at most ``per_tissue`` from each (default:
+    all it has). Tissue ``m`` is built from the seeds
     ``SeedSequence(seed).spawn(...)[m]``, and its class edges are taken in a seeded random
     order, so the result does not depend on ``workers`` (spawned processes that each take
     whole tissues, consumed in order; the last tissues in flight may be computed and
@@ -278,6 +299,10 @@ def sample_class(model: VertexModel, name: str, n_edges: int = 250, *, n_cells: 
     k = class_index(name)
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise ConfigError(f"workers: expected a whole number >= 1, got {workers!r}")
+    if per_tissue is not None and (isinstance(per_tissue, bool)
+                                   or not isinstance(per_tissue, int) or per_tissue < 1):
+        raise ConfigError(f"per_tissue: expected a whole number >= 1, got {per_tissue!r}")
+    cap = n_edges if per_tissue is None else per_tissue
     limit = 1 if tissue is not None else max_tissues
     children = np.random.SeedSequence(seed).spawn(limit)
 
@@ -286,12 +311,14 @@ def sample_class(model: VertexModel, name: str, n_edges: int = 250, *, n_cells: 
         return (model, name, k, tissue, seeds, n_cells, cap, n_steps, fire, anneal)
 
     profiles: list = []
+    origin: list = []  # the tissue of each profile
     dts: list = []
     n_t = 0
     if workers == 1:
         while len(profiles) < n_edges and n_t < limit:
-            done, dt = _tissue_barriers(task(n_t, n_edges - len(profiles)))
+            done, dt = _tissue_barriers(task(n_t, min(n_edges - len(profiles), cap)))
             profiles += done
+            origin += [n_t] * len(done)
             dts.append(dt)
             n_t += 1
     else:
@@ -306,20 +333,24 @@ def sample_class(model: VertexModel, name: str, n_edges: int = 250, *, n_cells: 
             submitted = 0
             while len(profiles) < n_edges and (pending or submitted < limit):
                 while len(pending) < workers and submitted < limit:
-                    pending.append(pool.submit(_tissue_barriers, task(submitted, n_edges)))
+                    pending.append(pool.submit(_tissue_barriers,
+                                               task(submitted, min(n_edges, cap))))
                     submitted += 1
                 done, dt = pending.popleft().result()
                 dts.append(dt)
-                profiles += done[: n_edges - len(profiles)]
+                done = done[: n_edges - len(profiles)]
+                profiles += done
+                origin += [n_t] * len(done)
                 n_t += 1
             for fut in pending:
                 fut.cancel()
     if not profiles:
         where = "the tissue" if tissue is not None else f"{n_t} random tissues"
         raise ConfigError(f"class: no edge of class {name!r} in {where}")
-    barriers = np.array([p.barrier for p in profiles if p.converged])
-    n_bad = sum(not p.converged for p in profiles)
-    return ClassSample(name, barriers, profiles, n_t, n_bad, float(min(dts)))
+    ok = np.array([p.converged for p in profiles], dtype=bool)
+    barriers = np.array([p.barrier for p in profiles])[ok]
+    return ClassSample(name, barriers, profiles, n_t, int((~ok).sum()), float(min(dts)),
+                       np.asarray(origin, dtype=np.int64)[ok])
 
 
 def differential_barrier(s_av: float, delta: float, *, role: str = "end", n_edges: int = 250,

@@ -43,10 +43,11 @@ from .base import (
 
 PAPER = {"n_cells": 80, "edges": 250, "s_av": [3.79, 3.85, 3.88], "delta": [0.04, 0.08, 0.12],
          "s0_area": [3.82, 3.85, 3.88], "alpha": [1.5, 2.0, 2.5], "ka_delta": 100.0,
-         "ka_alpha": 1.0, "classes_delta": 0.12, "classes_alpha": 2.5, "class_edges": 250}
-QUICK = {**PAPER, "edges": 6, "class_edges": 3}
-TINY = {**PAPER, "n_cells": 36, "edges": 2, "s_av": [3.85], "delta": [0.12], "s0_area": [3.85],
-        "alpha": [2.5], "class_edges": 1}
+         "ka_alpha": 1.0, "classes_delta": 0.12, "classes_alpha": 2.5, "class_edges": 250,
+         "per_tissue": None}
+QUICK = {**PAPER, "edges": 6, "class_edges": 3, "per_tissue": 2}
+TINY = {**PAPER, "n_cells": 36, "edges": 2, "per_tissue": 1, "s_av": [3.85], "delta": [0.12],
+        "s0_area": [3.85], "alpha": [2.5], "class_edges": 1}
 SECONDS_PER_EDGE = 1.0
 """Measured: one 20-step shrink at N = 80 with its share of tissue annealings and
 relaxations (0.4 s before annealing; docs/performance.md)."""
@@ -67,7 +68,8 @@ def compute(ctx: Context) -> list[Check]:
     from ..model import VertexModel
 
     p = ctx.params
-    kw = {"n_cells": p["n_cells"], "workers": max(1, ctx.workers or 1)}
+    kw = {"n_cells": p["n_cells"], "workers": max(1, ctx.workers or 1),
+          "per_tissue": p.get("per_tissue")}
     shape = []
     for s in p["s_av"]:
         for d in p["delta"]:
