@@ -224,6 +224,7 @@ class _Progress:
 
 
 def status_counts(manifest: dict) -> dict[str, int]:
+    """How many runs of ``manifest`` have each status (``{"done": 6, "failed": 2}``)."""
     counts: dict[str, int] = {}
     for entry in manifest["runs"].values():
         counts[entry["status"]] = counts.get(entry["status"], 0) + 1
