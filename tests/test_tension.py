@@ -43,3 +43,19 @@ def test_tension_figure(tmp_path):
     assert s["n_heterotypic"] > 0 and np.isfinite(s["mean_homotypic"])
     save_tension_figure({"sorted": t}, model, tmp_path / "t.png")
     assert (tmp_path / "t.png").stat().st_size > 1000
+
+
+def test_tension_map_skips_zero_length_edges(tmp_path):
+    # a four-fold vertex (an edge of length 1e-12) used to stall the Agg renderer
+    import time
+
+    from vertexmix.minimize import ZERO_LENGTH, minimize
+
+    t = assign_types(random_tissue(36, seed=5), "random", seed=5)
+    model = VertexModel.bidisperse(3.88, 0.0, ka=1.0)
+    r = minimize(t, model)
+    assert r.four_fold >= 1
+    t0 = time.perf_counter()
+    save_tension_figure({"minimum": r.tissue}, model, tmp_path / "t.png")
+    assert time.perf_counter() - t0 < 30 and (tmp_path / "t.png").stat().st_size > 1000
+    assert ZERO_LENGTH < 1e-9

@@ -145,6 +145,10 @@ def plot_tension_map(tissue: Tissue, model, ax=None, *, max_width: float = 3.0,
         coll.set_alpha(0.35)
     et = edge_tensions(tissue, model)
     segs, owner = _segments(tissue, et.vertices)
+    # zero-length edges (four-fold vertices of FIRE minima) are invisible, and Agg's round
+    # caps on them take minutes to render: drop them
+    visible = np.hypot(*(segs[:, 1] - segs[:, 0]).T) > 1e-9
+    segs, owner = segs[visible], owner[visible]
     t = et.tension[owner]
     scale = max_width / max(float(np.abs(et.tension).max()), 1e-300)
     colors = np.where(t[:, None] > 0, np.array([[0.80, 0.10, 0.10, 1.0]]),
