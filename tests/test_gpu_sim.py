@@ -130,12 +130,14 @@ def _cpu_and_gpu(tissues, model, integrator, steps, threads=8, watch=None):
 
 
 def simulate() -> dict:
+    from types import SimpleNamespace
+
     import numba
 
     import vertexmix as vm
     from vertexmix.errors import ConfigError, SimulationError
     from vertexmix.gpu import Batch, replica_key
-    from vertexmix.gpu.batch import FALLBACK_MAX_THREADS, default_threads
+    from vertexmix.gpu.batch import FALLBACK_MAX_THREADS, default_threads, launch_limits
     from vertexmix.gpu.rng import normals_on_device, philox_on_device
     from vertexmix.simulation import Simulation
     from vertexmix.topology import t1_at_edge
@@ -194,7 +196,9 @@ def simulate() -> dict:
                                                   few.tissue(0).positions))
     res["threads"] = {"limited": default_threads(3200, 448), "fallback": default_threads(3200),
                       "free": default_threads(3200, 1024), "n400": default_threads(800, 448),
-                      "odd_limit": default_threads(3200, 300), "batch": pair.max_threads}
+                      "odd_limit": default_threads(3200, 300), "batch": pair.max_threads,
+                      "compiled": launch_limits(SimpleNamespace(max_threads_per_block=448,
+                                                                regs_per_thread=143))}
     try:
         Batch(tissues, [model] * 2, [integ] * 2, [7, 8], threads=FALLBACK_MAX_THREADS + 1)
         res["threads"]["too_many"] = None
@@ -383,6 +387,7 @@ def test_block_size_within_the_kernels_limit(sim):
     assert (r["limited"], r["fallback"], r["free"], r["n400"], r["odd_limit"]) == (
         448, 256, 800, 224, 288)
     assert r["batch"] == 256  # the simulator: no compiled kernel, the safe fallback
+    assert r["compiled"] == [448, 143]  # a compiled kernel's own limit and registers
     assert r["too_many"] is not None and "1 to 256" in r["too_many"], r
 
 

@@ -56,10 +56,11 @@ def launch_limits(kernel) -> tuple[int, int | None]:
     """``(max threads per block, registers per thread)`` of a compiled overload of the
     kernel, as the driver gives them (the registers bound the threads: 65,536 registers per
     multiprocessor, allocated per warp); ``(FALLBACK_MAX_THREADS, None)`` under the
-    simulator, which has no compiled kernel."""
-    if kernel is None:
+    simulator, which has no compiled kernel, or a numba-cuda that does not say."""
+    try:
+        return int(kernel.max_threads_per_block), int(kernel.regs_per_thread)
+    except AttributeError:  # None (the simulator), or no such properties
         return FALLBACK_MAX_THREADS, None
-    return int(kernel.max_threads_per_block), int(kernel.regs_per_thread)
 
 
 def allow_dynamic_shared(kernel, n_bytes: int, n_cells: int) -> None:
@@ -78,7 +79,10 @@ def allow_dynamic_shared(kernel, n_bytes: int, n_cells: int) -> None:
 
         func = kernel._codelibrary.get_cufunc()
         attr = binding.CUfunction_attribute.CU_FUNC_ATTRIBUTE_MAX_DYNAMIC_SHARED_SIZE_BYTES
-        driver.cuKernelSetAttribute(attr, n_bytes, func.handle, func.device.id)
+        try:
+            driver.cuKernelSetAttribute(attr, n_bytes, func.handle, func.device.id)
+        except (AttributeError, TypeError):  # an older numba-cuda: a CUfunction handle
+            driver.cuFuncSetAttribute(func.handle, attr, n_bytes)
     except Exception as exc:  # noqa: BLE001 - any failure of the internals, named
         raise ConfigError(f"batch: N = {n_cells} needs {n_bytes} bytes of shared memory per "
                           f"block, more than {STATIC_SHARED_LIMIT}; allowing it through "
