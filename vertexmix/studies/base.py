@@ -182,8 +182,8 @@ def against_paper(claim: str, ours: float, se: float, paper: float, paper_se: fl
     diff = float(ours) - float(paper)
     err = combined_se(se, paper_se)
     differs = decide(abs(diff), err, n_se)
-    text = (f"{detail}; ours {fmt(ours, se)} vs paper {fmt(paper, paper_se)}: difference "
-            f"{fmt(diff, err)}")
+    text = (f"{detail}; ours {fmt(ours, se, 4)} vs paper {fmt(paper, paper_se, 4)}: "
+            f"difference {fmt(diff, err)}")
     if differs:
         return Check(claim, False, text + f" (beyond {n_se:g} SE: disagrees)")
     return Check(claim, None, text + f" (within {n_se:g} SE: consistent, undecided)"
