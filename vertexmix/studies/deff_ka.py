@@ -102,10 +102,11 @@ def compute(ctx: Context) -> list[Check]:
 def checks(curves: dict, onsets: dict, scale=None) -> list[Check]:
     """The statements of Fig. S1a from the rows per Ka (``s0``, ``d_eff``, ``d_eff_sem``)
     and the onsets ``{Ka: (s0, se)}``."""
-    out = [every("the onset of fluidity (D_eff = 0.01) lies near s0 = 3.81 for every Ka",
+    out = [every("the onset of fluidity (D_eff = 0.01) lies near s0* = 3.813 (the dashed line "
+                 "of Fig. S1a) for every Ka",
                  [against_paper(f"Ka = {ka:g}", b, e, S_STAR, 0.0, "onset",
                                 scale=scale) for ka, (b, e) in onsets.items()],
-                 "the paper quotes no error on 3.81")]
+                 "the paper quotes no error on s0* = 3.813")]
     kas = sorted(curves)
     lo, hi = curves[kas[0]], curves[kas[-1]]
     shifts = [(log10_se(h["d_eff"], h["d_eff_sem"]), log10_se(low["d_eff"], low["d_eff_sem"]))
