@@ -27,11 +27,11 @@ def code(argv) -> int:
         return int(exc.code)
 
 
-def _run(path, seed, steps=3000, cells=64, config=None):
+def _run(path, seed, steps=3000, cells=64, config=None, every=100):
     tissue = vm.assign_types(vm.random_tissue(cells, seed=seed), "random", seed=seed)
     model = vm.VertexModel.bidisperse(3.85, 0.4)
     sim = vm.Simulation(tissue, model, vm.Brownian(dt=0.01, temperature=0.01), seed=seed)
-    writer = TrajectoryWriter(path, 100, sim,
+    writer = TrajectoryWriter(path, every, sim,
                               config={"run": {"t_eq": T_EQ}} if config is None else config)
     live = LiveAnalyzer(writer, 50)
     sim.operations += [live, writer]
@@ -181,4 +181,9 @@ def test_analyze_refuses_bad_bins_mixed_ensembles_and_duplicates(trajs, tmp_path
     assert "one N" in capsys.readouterr().err
     assert code(["analyze", str(trajs[0]), "--out", str(o), "--t-eq", "-1"]) == 2
     assert "--t-eq" in capsys.readouterr().err
+    sparse = tmp_path / "every150.h5"
+    _run(sparse, 5, every=150)
+    assert main(["analyze", str(trajs[0]), str(sparse), "--out", str(o)]) == 2
+    err = capsys.readouterr().err
+    assert "sampled at the same times" in err and len(err.strip().splitlines()) == 1
     assert not o.exists()

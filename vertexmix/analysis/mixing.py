@@ -48,30 +48,32 @@ import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
+from ..errors import ConfigError
+
 
 def _check(types, pairs, include=None) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
     t = np.asarray(types)
     if t.ndim != 1:
-        raise ValueError(f"types: expected a 1-D array (one type per cell), got shape {t.shape}")
+        raise ConfigError(f"types: expected a 1-D array (one type per cell), got shape {t.shape}")
     if t.size and (not np.issubdtype(t.dtype, np.integer) or t.min() < 0):
-        raise ValueError("types: entries must be non-negative integers (cell types 0, 1, ...)")
+        raise ConfigError("types: entries must be non-negative integers (cell types 0, 1, ...)")
     p = np.asarray(pairs)
     if p.size == 0:
         p = np.zeros((0, 2), dtype=np.int64)
     if p.ndim != 2 or p.shape[1] != 2:
-        raise ValueError(f"pairs: expected an (M, 2) array of neighbour cell pairs, "
+        raise ConfigError(f"pairs: expected an (M, 2) array of neighbour cell pairs, "
                          f"got shape {p.shape}")
     if not np.issubdtype(p.dtype, np.integer):
-        raise ValueError("pairs: cell indices must be integers")
+        raise ConfigError("pairs: cell indices must be integers")
     if p.size and (p.min() < 0 or p.max() >= t.size):
         bad = int(p.max()) if p.max() >= t.size else int(p.min())
-        raise ValueError(f"pairs: cell index {bad} out of range for {t.size} cells "
+        raise ConfigError(f"pairs: cell index {bad} out of range for {t.size} cells "
                          f"(is the types array the right length?)")
     m = None
     if include is not None:
         m = np.asarray(include, dtype=bool)
         if m.shape != t.shape:
-            raise ValueError(f"include: expected a boolean mask of {t.size} cells, "
+            raise ConfigError(f"include: expected a boolean mask of {t.size} cells, "
                              f"got shape {m.shape}")
     return t, p, m
 
@@ -117,7 +119,7 @@ def random_demixing(counts) -> float:
     neighbour graph in which every cell has a neighbour; NaN below two cells."""
     c = np.asarray(counts, dtype=np.float64).reshape(-1)
     if c.size and (np.any(c < 0) or not np.all(np.isfinite(c))):
-        raise ValueError(f"counts: expected non-negative cell counts, got {counts!r}")
+        raise ConfigError(f"counts: expected non-negative cell counts, got {counts!r}")
     n = c.sum()
     if n < 2:
         return float("nan")
@@ -271,7 +273,7 @@ def find_clusters(types, pairs, centres=None, box=None) -> Clusters:
     if centres is not None:
         c = np.ascontiguousarray(centres, dtype=np.float64)
         if c.shape != (n, 2):
-            raise ValueError(f"centres: expected shape ({n}, 2), got {c.shape}")
+            raise ConfigError(f"centres: expected shape ({n}, 2), got {c.shape}")
         sym = (graph + graph.T).tocsr()
         periodic = box is not None
         b = np.asarray(box if periodic else (1.0, 1.0), dtype=np.float64)

@@ -30,6 +30,8 @@ import numba as nb
 import numpy as np
 from scipy.spatial import cKDTree
 
+from ..errors import ConfigError
+
 PairKey = tuple[int, int] | str
 
 
@@ -104,27 +106,27 @@ def pair_correlation(points, types, r_max: float, n_bins: int, box=None, window=
     ``n_bins`` equal bins of ``[0, r_max)`` (see the module doc for the estimator)."""
     pts = np.asarray(points, dtype=np.float64)
     if pts.ndim != 2 or pts.shape[1] != 2:
-        raise ValueError(f"points: expected an (N, 2) array, got shape {pts.shape}")
+        raise ConfigError(f"points: expected an (N, 2) array, got shape {pts.shape}")
     if not np.all(np.isfinite(pts)):
-        raise ValueError("points: coordinates contain NaN or infinity")
+        raise ConfigError("points: coordinates contain NaN or infinity")
     t = np.asarray(types)
     if t.shape != (pts.shape[0],):
-        raise ValueError(f"types: expected {pts.shape[0]} entries (one per point), "
+        raise ConfigError(f"types: expected {pts.shape[0]} entries (one per point), "
                          f"got shape {t.shape}")
     if t.size and (not np.issubdtype(t.dtype, np.integer) or t.min() < 0):
-        raise ValueError("types: entries must be non-negative integers")
+        raise ConfigError("types: entries must be non-negative integers")
     r_max = float(r_max)
     n_bins = int(n_bins)
     if not r_max > 0 or n_bins < 1:
-        raise ValueError(f"r_max and n_bins must be positive, got {r_max}, {n_bins}")
+        raise ConfigError(f"r_max and n_bins must be positive, got {r_max}, {n_bins}")
     if box is not None and window is not None:
-        raise ValueError("give either box= (periodic) or window= (finite field), not both")
+        raise ConfigError("give either box= (periodic) or window= (finite field), not both")
     if box is not None:
         b = np.asarray(box, dtype=np.float64).reshape(-1)[:2]
         if b.shape != (2,) or np.any(b <= 0):
-            raise ValueError(f"box: expected (Lx, Ly) > 0, got {box!r}")
+            raise ConfigError(f"box: expected (Lx, Ly) > 0, got {box!r}")
         if r_max > 0.5 * b.min() * (1 + 1e-12):
-            raise ValueError(f"r_max = {r_max} exceeds half the box ({0.5 * b.min():.6g}); "
+            raise ConfigError(f"r_max = {r_max} exceeds half the box ({0.5 * b.min():.6g}); "
                              "the minimum image is ambiguous beyond it")
         pts = np.mod(pts, b)
         pts[pts >= b] = 0.0
@@ -140,10 +142,10 @@ def pair_correlation(points, types, r_max: float, n_bins: int, box=None, window=
         x0, y0, x1, y1 = (float(v) for v in window)
         w, h = x1 - x0, y1 - y0
         if not (w > 0 and h > 0):
-            raise ValueError(f"window: expected (xmin, ymin, xmax, ymax) with xmax > xmin "
+            raise ConfigError(f"window: expected (xmin, ymin, xmax, ymax) with xmax > xmin "
                              f"and ymax > ymin, got {window!r}")
         if r_max >= min(w, h):
-            raise ValueError(f"r_max = {r_max} must be smaller than the window's shorter "
+            raise ConfigError(f"r_max = {r_max} must be smaller than the window's shorter "
                              f"side ({min(w, h):.6g})")
         inside = (pts[:, 0] >= x0) & (pts[:, 0] <= x1) & (pts[:, 1] >= y0) & (pts[:, 1] <= y1)
         pts, t = pts[inside], t[inside]
@@ -179,11 +181,11 @@ def average(results: Iterable[PairCorrelation]) -> PairCorrelation:
     summed estimator numerators to the summed denominators."""
     results = list(results)
     if not results:
-        raise ValueError("average: no pair correlations to combine")
+        raise ConfigError("average: no pair correlations to combine")
     first = results[0]
     for res in results[1:]:
         if not np.array_equal(res.edges, first.edges):
-            raise ValueError("average: pair correlations have different bins")
+            raise ConfigError("average: pair correlations have different bins")
     keys = first.g.keys()
     sums = {k: sum(res.sums[k] for res in results) for k in keys}
     counts = {k: sum(res.counts[k] for res in results) for k in keys}
@@ -227,7 +229,7 @@ def fit_envelope(r, g, sigma=None, *, width: float | None = None,
     r = np.asarray(r, dtype=np.float64)
     g = np.asarray(g, dtype=np.float64)
     if r.shape != g.shape or r.ndim != 1:
-        raise ValueError(f"r and g: expected two 1-D arrays of one length, got {r.shape}, "
+        raise ConfigError(f"r and g: expected two 1-D arrays of one length, got {r.shape}, "
                          f"{g.shape}")
     nan = EnvelopeFit(float("nan"), float("nan"), np.zeros(0), np.zeros(0))
     ok = np.isfinite(g)

@@ -217,7 +217,7 @@ def analyze_trajectory(path, *, every: int = 1, gr_fraction: float = 0.25,
         for k, i in enumerate(idx):
             tissue = traj.tissue(int(i))
             if tissue.n_cells != traj.cell_types.size:
-                raise ValueError(f"{path}: frame {i} has {tissue.n_cells} cells, cell_types "
+                raise ConfigError(f"{path}: frame {i} has {tissue.n_cells} cells, cell_types "
                                  f"has {traj.cell_types.size}")
             c = cell_centroids(tissue)
             obs = frame_observables(tissue, c)
@@ -270,7 +270,7 @@ def _common_length(runs: list[TrajectoryAnalysis]) -> int:
     t0 = runs[0].times[:n]
     for r in runs[1:]:
         if not np.allclose(r.times[:n], t0, rtol=1e-9, atol=1e-12):
-            raise ValueError(f"{r.path}: its frame times differ from those of {runs[0].path}; "
+            raise ConfigError(f"{r.path}: its frame times differ from those of {runs[0].path}; "
                              "an ensemble needs runs sampled at the same times")
     return n
 
@@ -321,7 +321,7 @@ def _plateau_over_runs(runs, get, frac, one) -> tuple[float, float]:
 def summarize(runs: list[TrajectoryAnalysis]) -> dict:
     """The JSON summary of one run or an ensemble (keys in docs/cli.md)."""
     if not runs:
-        raise ValueError("no trajectories to summarise")
+        raise ConfigError("no trajectories to summarise")
     curves = ensemble_curves(runs)
     frac = runs[0].plateau_fraction
     one = len(runs) == 1

@@ -23,6 +23,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import ConfigError
+
 
 class Unwrapper:
     """Unwraps periodic positions frame by frame: ``unwrapped = unwrapper(wrapped)``."""
@@ -38,7 +40,7 @@ class Unwrapper:
             self._out = wrapped.copy()
         else:
             if wrapped.shape != self._last.shape:
-                raise ValueError(f"positions: expected shape {self._last.shape}, "
+                raise ConfigError(f"positions: expected shape {self._last.shape}, "
                                  f"got {wrapped.shape}")
             d = wrapped - self._last
             d -= self.box * np.rint(d / self.box)
@@ -91,20 +93,20 @@ def mean_squared_displacement(unwrapped, times=None, types=None, *, remove_drift
     (N,) adds per-type curves (drift still that of all cells)."""
     x = np.asarray(unwrapped, dtype=np.float64)
     if x.ndim != 3 or x.shape[2] != 2:
-        raise ValueError(f"positions: expected an (F, N, 2) array, got shape {x.shape}")
+        raise ConfigError(f"positions: expected an (F, N, 2) array, got shape {x.shape}")
     f, n = x.shape[:2]
     if f < 2:
-        raise ValueError("positions: the MSD needs at least two frames")
+        raise ConfigError("positions: the MSD needs at least two frames")
     t = np.arange(f, dtype=np.float64) if times is None else np.asarray(times, np.float64)
     if t.shape != (f,):
-        raise ValueError(f"times: expected {f} entries, got shape {t.shape}")
+        raise ConfigError(f"times: expected {f} entries, got shape {t.shape}")
     step = np.diff(t)
     if np.any(step <= 0) or not np.allclose(step, step[0], rtol=1e-6, atol=0):
-        raise ValueError("times: frames must be equally spaced in time for the MSD")
+        raise ConfigError("times: frames must be equally spaced in time for the MSD")
     if types is not None:
         types = np.asarray(types)
         if types.shape != (n,):
-            raise ValueError(f"types: expected {n} entries (one per cell), got {types.shape}")
+            raise ConfigError(f"types: expected {n} entries (one per cell), got {types.shape}")
     if remove_drift:
         x = x - x.mean(axis=1, keepdims=True)
     total = np.zeros(f)
@@ -145,7 +147,7 @@ def fit_diffusion(t, msd, fit_range: tuple[float, float] | None = None,
     lo, hi = (0.1 * t[-1], 0.5 * t[-1]) if fit_range is None else map(float, fit_range)
     sel = (t >= lo) & (t <= hi) & (t > 0) & np.isfinite(msd)
     if sel.sum() < 2:
-        raise ValueError(f"fit_range: fewer than two MSD points lie in [{lo:g}, {hi:g}]")
+        raise ConfigError(f"fit_range: fewer than two MSD points lie in [{lo:g}, {hi:g}]")
     if intercept:
         slope, b = np.polyfit(t[sel], msd[sel], 1)
     else:
@@ -168,9 +170,9 @@ def plateau(values, fraction: float = 0.25, n_blocks: int = 5) -> tuple[float, f
     ``n_blocks`` block means (NaN error with fewer samples than blocks)."""
     v = np.asarray(values, dtype=np.float64)
     if v.ndim != 1 or v.size == 0:
-        raise ValueError("plateau: expected a non-empty 1-D series")
+        raise ConfigError("plateau: expected a non-empty 1-D series")
     if not 0 < fraction <= 1:
-        raise ValueError(f"fraction: must lie in (0, 1], got {fraction}")
+        raise ConfigError(f"fraction: must lie in (0, 1], got {fraction}")
     tail = v[v.size - max(1, int(round(fraction * v.size))):]
     tail = tail[np.isfinite(tail)]
     if tail.size == 0:
@@ -187,7 +189,7 @@ def half_time(times, dp, dp_final: float | None = None, fraction: float = 0.25) 
     t = np.asarray(times, dtype=np.float64)
     y = np.asarray(dp, dtype=np.float64)
     if t.shape != y.shape:
-        raise ValueError(f"times and dp: shapes differ ({t.shape} vs {y.shape})")
+        raise ConfigError(f"times and dp: shapes differ ({t.shape} vs {y.shape})")
     final = plateau(y, fraction)[0] if dp_final is None else float(dp_final)
     if not final > 0:
         return float("nan")
