@@ -51,6 +51,10 @@ class Brownian:
         object.__setattr__(self, "mu", _number("mu", self.mu, positive=True))
         object.__setattr__(self, "l_c", _number("l_c", self.l_c, nonnegative=True))
 
+    def __repr__(self) -> str:
+        return (f"Brownian(dt={self.dt:g}, temperature={self.temperature:g}, mu={self.mu:g}, "
+                f"l_c={self.l_c:g})")
+
     def as_dict(self) -> dict:
         return {"dt": self.dt, "temperature": self.temperature, "mu": self.mu, "l_c": self.l_c}
 

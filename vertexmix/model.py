@@ -44,6 +44,11 @@ def _pair(name: str, value, **kw) -> tuple[float, float]:
     return (_number(f"{name}[0]", items[0], **kw), _number(f"{name}[1]", items[1], **kw))
 
 
+def _short(pair: tuple[float, float]) -> str:
+    """A pair in a repr, four significant figures."""
+    return f"({pair[0]:.4g}, {pair[1]:.4g})"
+
+
 @dataclass(frozen=True)
 class VertexModel:
     """Energy parameters, validated on construction.
@@ -107,6 +112,10 @@ class VertexModel:
             s0=(s_av - delta / 2, s_av + delta / 2),
             gamma=gamma,
         )
+
+    def __repr__(self) -> str:
+        return (f"VertexModel(ka={self.ka:g}, kp={self.kp:g}, a0={_short(self.a0)}, "
+                f"s0={_short(self.s0)}, gamma={self.gamma:g})")
 
     def cell_a0(self, cell_types: np.ndarray) -> np.ndarray:
         """Preferred area of every cell, shape (Nc,)."""

@@ -19,7 +19,6 @@ from __future__ import annotations
 import math
 import sys
 import time
-from dataclasses import dataclass, field
 from typing import Protocol
 
 import numpy as np
@@ -40,32 +39,78 @@ class Operation(Protocol):
     def __call__(self, simulation: Simulation) -> None: ...
 
 
-@dataclass
 class Simulation:
-    """Holds the state of one run. ``seed`` fixes the random stream; ``rng`` may instead be
-    given directly (e.g. restored from a checkpoint)."""
+    """Holds the state of one run: a tissue, a model, an integrator, a random stream and
+    operations. ``seed`` fixes the random stream; ``rng`` may instead be given directly
+    (e.g. restored from a checkpoint).
 
-    tissue: Tissue
-    model: VertexModel
-    integrator: Brownian = field(default_factory=Brownian)
-    seed: int | None = None
-    rng: np.random.Generator | None = None
-    step: int = 0
-    t1_count: int = 0
-    operations: list[Operation] = field(default_factory=list)
+    The simulation owns its state. The tissue is checked (:meth:`Tissue.check`, raising
+    :class:`TopologyError`) and copied, so that running never moves the caller's tissue;
+    ``adopt=True`` takes it without a copy (the caller's arrays then change with the
+    run). ``tissue``, ``model`` and ``integrator`` are read-only: the kernel's per-cell
+    arrays are built from them once, so a new model or integrator means a new
+    ``Simulation(sim.tissue, model, integrator, rng=sim.rng, step=sim.step)``.
+    ``step``, ``t1_count``, ``rng`` and the list ``operations`` may be changed.
+    """
 
-    def __post_init__(self) -> None:
-        if self.rng is None:
-            self.rng = np.random.default_rng(self.seed)
-        self._inputs = EnergyKernelInputs(self.tissue, self.model)
-        self._forces = np.zeros_like(self.tissue.positions)
-        n_edges = 3 * self.tissue.n_vertices // 2 + 1
+    def __init__(self, tissue: Tissue, model: VertexModel, integrator: Brownian | None = None,
+                 seed: int | None = None, rng: np.random.Generator | None = None,
+                 step: int = 0, t1_count: int = 0, operations: list | None = None, *,
+                 adopt: bool = False) -> None:
+        if not isinstance(tissue, Tissue):
+            raise ConfigError(f"tissue: expected a Tissue, got {type(tissue).__name__}")
+        if not isinstance(model, VertexModel):
+            raise ConfigError(f"model: expected a VertexModel, got {type(model).__name__}")
+        tissue.check()
+        self._tissue = tissue if adopt else tissue.copy()
+        self._model = model
+        self._integrator = Brownian() if integrator is None else integrator
+        self.rng = np.random.default_rng(seed) if rng is None else rng
+        self.step = int(step)
+        self.t1_count = int(t1_count)
+        self.operations: list[Operation] = [] if operations is None else list(operations)
+        self._inputs = EnergyKernelInputs(self._tissue, model)
+        self._forces = np.zeros_like(self._tissue.positions)
+        n_edges = 3 * self._tissue.n_vertices // 2 + 1
         self._candidates = np.empty(n_edges, dtype=np.int64)
-        self._stamps = np.full(self.tissue.n_cells, -1, dtype=np.int64)
+        self._stamps = np.full(self._tissue.n_cells, -1, dtype=np.int64)
         self.steps_per_second = float("nan")
         # zero steps: compiles (or loads) the kernel outside any timing, and checks that
         # the initial state has no inverted cell
         self.advance(0)
+
+    @property
+    def tissue(self) -> Tissue:
+        """The simulated tissue (its arrays change in place as the run advances)."""
+        return self._tissue
+
+    @tissue.setter
+    def tissue(self, value) -> None:
+        _fixed("tissue")
+
+    @property
+    def model(self) -> VertexModel:
+        """The energy parameters the kernel uses (fixed at construction)."""
+        return self._model
+
+    @model.setter
+    def model(self, value) -> None:
+        _fixed("model")
+
+    @property
+    def integrator(self) -> Brownian:
+        """The integrator parameters the kernel uses (fixed at construction)."""
+        return self._integrator
+
+    @integrator.setter
+    def integrator(self, value) -> None:
+        _fixed("integrator")
+
+    def __repr__(self) -> str:
+        m, g = self._model, self._integrator
+        return (f"Simulation(N={self._tissue.n_cells}, step={self.step}, t={self.time:g}, "
+                f"s0={_pair_text(m.s0)}, a0={_pair_text(m.a0)}, gamma={m.gamma:g}, "
+                f"Brownian(dt={g.dt:g}, T={g.temperature:g}))")
 
     @property
     def time(self) -> float:
@@ -166,6 +211,16 @@ def instability_cause(model: VertexModel, g: Brownian) -> str:
         return (f"Likely cause: the thermal step sqrt(2 mu T dt) = {kick:.3g} is not small "
                 f"against the T1 length l_c {values}; lower T or dt, or raise l_c.")
     return f"Likely cause: l_c is too long {values}; lower l_c (0.04 is the default)."
+
+
+def _fixed(name: str) -> None:
+    raise AttributeError(f"Simulation.{name} is fixed at construction (the kernel's arrays "
+                         f"are built from it); build a new Simulation with the new {name}")
+
+
+def _pair_text(pair: tuple[float, float]) -> str:
+    """A per-type pair in a repr: one number when the types agree, else ``a/b``."""
+    return f"{pair[0]:.4g}" if pair[0] == pair[1] else f"{pair[0]:.4g}/{pair[1]:.4g}"
 
 
 class ProgressBar:

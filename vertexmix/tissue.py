@@ -49,6 +49,11 @@ class Tissue:
         self.vertex_cells = np.ascontiguousarray(self.vertex_cells, dtype=np.int32)
         self.cell_types = np.ascontiguousarray(self.cell_types, dtype=np.int32)
 
+    def __repr__(self) -> str:
+        counts = np.bincount(self.cell_types, minlength=2)
+        return (f"Tissue({self.n_cells} cells, {self.n_vertices} vertices, "
+                f"box=({self.box[0]:.4g}, {self.box[1]:.4g}), types={counts[0]}/{counts[1]})")
+
     @property
     def n_cells(self) -> int:
         return int(self.cell_nverts.shape[0])

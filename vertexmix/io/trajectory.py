@@ -111,6 +111,13 @@ class Trajectory:
     def __len__(self) -> int:
         return self._n
 
+    def __repr__(self) -> str:
+        if not self.file.id.valid:
+            return f"Trajectory({self.path.name!r}, closed)"
+        times = self.times
+        return (f"Trajectory({self.path.name!r}, {self._n} frames, N={self.n_cells}, "
+                f"t={times[0]:g}..{times[-1]:g})")
+
     def __enter__(self) -> Trajectory:
         return self
 
