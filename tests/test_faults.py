@@ -81,6 +81,32 @@ def test_a_second_writer_is_refused_and_touches_nothing(tmp_path, capsys):
     assert not (out / LOCK_NAME).exists()  # released on exit
 
 
+def test_every_output_folder_is_claimed(tmp_path, whole, capsys):
+    """analyze, export and experiment refuse a folder held by another writer, and write
+    nothing into it; a claim that wrote nothing leaves no folder behind."""
+    traj = str(whole / "trajectory.h5")
+    commands = {
+        "analyze": ["analyze", traj, "--no-plots", "--out"],
+        "export": ["export", traj, "--format", "csv", "--out"],
+        "experiment": ["experiment", "synthetic", "--cells", "16", "--out"],
+    }
+    for name, argv in commands.items():
+        out = tmp_path / name
+        with Claim(out):
+            assert main(argv + [str(out)]) == 2, name
+            one_error_line(capsys, f"{out} is in use by process {os.getpid()}")
+            assert [p.name for p in out.iterdir()] == [LOCK_NAME], name
+        assert not out.exists(), name  # the claim made the folder, and nothing was written
+        assert main(argv + [str(out)] + ["--json"]) == 0, name
+        capsys.readouterr()
+        assert any(out.iterdir()) and not (out / LOCK_NAME).exists(), name
+    failed = tmp_path / "new" / "failed"
+    assert main(["experiment", "nuclei", str(tmp_path / "missing.csv"),
+                 "--out", str(failed)]) == 2  # refused inside the claim
+    one_error_line(capsys, "missing.csv")
+    assert not (tmp_path / "new").exists()
+
+
 def test_a_claim_is_released_by_death_and_taken_over(tmp_path):
     out = tmp_path / "r"
     code = ("import sys, time; from vertexmix.claim import Claim; c = Claim(sys.argv[1]); "

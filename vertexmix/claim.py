@@ -1,6 +1,7 @@
 """Claims on output folders: one writer per folder, released on exit, stale after death.
 
-Every command that writes a run or a sweep folder first takes a claim on it::
+Every command that writes an output folder (a run, a sweep, an analysis, an export, the
+outputs of ``experiment``) first takes a claim on it::
 
     with claim(folder) as c:   # ClaimError "DIR is in use by process P on HOST ..."
         ...                     # write files; c.stale_owner: a dead previous owner, if any
@@ -75,6 +76,9 @@ class Claim:
         self.folder = Path(folder)
         if self.folder.exists() and not self.folder.is_dir():
             raise ClaimError(f"{self.folder}: exists and is not a folder")
+        # the folders a claim creates (the folder and any missing parents, deepest first)
+        self._created = [p for p in (self.folder, *self.folder.parents)
+                         if not p.exists()] if create else []
         if create:
             try:
                 self.folder.mkdir(parents=True, exist_ok=True)
@@ -128,13 +132,20 @@ class Claim:
         return None
 
     def release(self) -> None:
-        """Remove the lock file and drop the lock (idempotent)."""
+        """Remove the lock file and drop the lock (idempotent). A folder that the claim
+        created and that is still empty is removed too (with the parents it created): a command
+        that failed before writing anything leaves nothing behind."""
         if self._fd is None:
             return
         with contextlib.suppress(FileNotFoundError):
             os.unlink(self.path)
         os.close(self._fd)
         self._fd = None
+        for folder in self._created:
+            try:
+                folder.rmdir()
+            except OSError:  # not empty (written to, or claimed again meanwhile)
+                break
 
     def __enter__(self) -> Claim:
         return self

@@ -21,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..claim import claim
 from .common import add_json_flag, emit
 
 
@@ -68,7 +69,6 @@ def _csv(columns: dict) -> str:
 
 
 def main(args) -> int:
-    from ..analysis import structure
     from ..analysis.trajectory import (
         analyze_trajectory,
         check_paths,
@@ -76,8 +76,6 @@ def main(args) -> int:
         gr_bins,
         summarize,
     )
-    from ..analysis.transport import fit_diffusion
-    from ..atomic import write_text
     from ..errors import ConfigError
     from ..io import Trajectory
 
@@ -103,7 +101,18 @@ def main(args) -> int:
     curves["dp_random"] = np.full(curves["time"].size, summary["dp_random"]
                                   if summary["dp_random"] is not None else np.nan)
     out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    with claim(out):
+        _write_outputs(args, out, runs, summary, curves)
+    emit(summary, args.json, title=f"analysis of {len(runs)} trajectory(ies) -> {out}")
+    return 0
+
+
+def _write_outputs(args, out: Path, runs, summary: dict, curves: dict) -> None:
+    """Tables, figures and ``summary.json`` of an analysis, into the claimed folder ``out``."""
+    from ..analysis import structure
+    from ..analysis.transport import fit_diffusion
+    from ..atomic import write_text
+
     ts_keys = ["time", "step", "dp", "dp_sem", "dp_random", "dp_excess", "dp_excess_sem"] + [
         f"{name}_type{b}{sem}" for name in ("dp", "cluster_radius", "cluster_radius_gyration",
                                             "largest_cluster_fraction", "cluster_wraps")
@@ -127,8 +136,6 @@ def main(args) -> int:
         files += timeseries_plots(args.trajectories, out, every=args.every)
     summary["outputs"] = files
     write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
-    emit(summary, args.json, title=f"analysis of {len(runs)} trajectory(ies) -> {out}")
-    return 0
 
 
 def _plots(out: Path, runs, curves, gr, summary, fit_diffusion) -> list[str]:

@@ -207,12 +207,17 @@ def register(subparsers) -> None:
 
 
 def _run(module: str, name: str):
-    """The runner ``name`` of ``vertexmix.commands.<module>``, imported when called."""
+    """The runner ``name`` of ``vertexmix.commands.<module>``, imported when called and run
+    with a claim on its output folder."""
 
     def call(args) -> int:
         import importlib
 
+        from ..claim import claim
+
         check_names(getattr(args, "names", None))
-        return getattr(importlib.import_module(f"vertexmix.commands.{module}"), name)(args)
+        runner = getattr(importlib.import_module(f"vertexmix.commands.{module}"), name)
+        with claim(args.out):  # one writer per output folder; left out if nothing was written
+            return runner(args)
 
     return call

@@ -99,10 +99,16 @@ WRITERS = {"vtk": to_vtk, "xdmf": to_xdmf, "gsd": to_gsd, "csv": to_csv}
 def export(traj: TrajectoryLike, out: str | os.PathLike, fmt: str, frames: str | None = None, *,
            progress: bool = False) -> list[Path]:
     """Write ``traj`` (a :class:`~vertexmix.io.Trajectory` or a path) into the folder
-    ``out`` in format ``fmt`` (one of :data:`FORMATS`); returns the files written."""
+    ``out`` in format ``fmt`` (one of :data:`FORMATS`), holding a claim on it; returns the
+    files written."""
+    from ..claim import claim
+    from .frames import output_folder
+
     if fmt not in WRITERS:
         raise ConfigError(f"--format: expected one of {', '.join(FORMATS)}, got {fmt!r}")
-    return WRITERS[fmt](traj, out, frames, progress=progress)
+    folder = output_folder(out)
+    with claim(folder):  # one writer per export folder (vertexmix.claim)
+        return WRITERS[fmt](traj, folder, frames, progress=progress)
 
 
 __all__ = ["FORMATS", "MissingDependencyError", "export", "require", "to_csv", "to_gsd",
