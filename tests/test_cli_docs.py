@@ -2,8 +2,8 @@
 
 The argparse tree of ``vertexmix.cli.build_parser()`` is walked; every option string
 (except ``-h``/``--help``) of a command must appear in that command's ``## ...`` section of
-docs/cli.md (the top-level flags anywhere in it), so a new flag cannot land undocumented.
-Parsing only: nothing runs.
+docs/cli.md (the top-level flags anywhere in it), so a new flag cannot land undocumented;
+and every flag the doc names must exist. Parsing only: nothing runs.
 """
 
 from __future__ import annotations
@@ -79,6 +79,13 @@ def test_every_command_has_a_section():
 def test_every_flag_of_every_command_is_documented():
     missing = missing_flags(DOC.read_text(encoding="utf-8"))
     assert missing == [], "flags shown by --help but not in docs/cli.md:\n" + "\n".join(missing)
+
+
+def test_every_flag_the_doc_names_exists():
+    """The other way round: a flag removed from the commands cannot stay in the doc."""
+    shown = {f for _, flags in _walk(build_parser()) for f in flags}
+    named = set(re.findall(r"(?<![\w-])--[a-z][\w-]*", DOC.read_text(encoding="utf-8")))
+    assert sorted(named - shown) == []
 
 
 @pytest.mark.parametrize("flag", ["--t-eq", "--replicas", "--anneal", "--isolates"])
