@@ -1,22 +1,49 @@
 """Analysis of tissues and trajectories: demixing (DP, clusters), structure (g(r), xi) and
-transport (MSD, D_eff, t_1/2). Functions take plain arrays so that tissues from microscopy
-(Voronoi tessellations of nuclei) are analysed by the same code as simulations.
+transport (MSD, D_eff, t_1/2). The array functions take plain arrays so that tissues from
+microscopy (Voronoi tessellations of nuclei) are analysed by the same code as simulations;
+the analysis objects (:mod:`vertexmix.analysis.objects`: ``Demixing``, ``Clusters``,
+``PairCorrelation``, ``MSD``) take a tissue or a trajectory and call them.
+
+``Clusters``, ``PairCorrelation`` and ``MSD`` here are the objects; the result records they
+hold are :class:`vertexmix.analysis.mixing.Clusters`,
+:class:`vertexmix.analysis.structure.PairCorrelation` and
+:class:`vertexmix.analysis.transport.MSD` (each object's ``.result``).
 """
 
 from .mixing import (
-    Clusters,
     demixing_baseline,
     demixing_by_type,
     demixing_parameter,
+    dispersed_type,
     find_clusters,
     local_demixing,
     neighbor_counts,
     random_demixing,
 )
-from .structure import PairCorrelation, average, decay_length, fit_envelope, pair_correlation
+from .objects import MSD, Clusters, Demixing, NotComputedError, PairCorrelation
+from .structure import average, decay_length, fit_envelope, pair_correlation
+from .trajectory import (
+    TrajectoryAnalysis,
+    analyze_trajectory,
+    ensemble_curves,
+    frame_observables,
+    summarize,
+)
+from .transport import (
+    fit_diffusion,
+    half_time,
+    mean_sem,
+    mean_squared_displacement,
+    plateau,
+    transport_coefficients,
+    unwrap,
+)
 
 __all__ = [
-    "Clusters", "PairCorrelation", "average", "decay_length", "demixing_baseline",
-    "demixing_by_type", "demixing_parameter", "find_clusters", "fit_envelope", "local_demixing",
-    "neighbor_counts", "pair_correlation", "random_demixing",
+    "MSD", "Clusters", "Demixing", "NotComputedError", "PairCorrelation", "TrajectoryAnalysis",
+    "analyze_trajectory", "average", "decay_length", "demixing_baseline", "demixing_by_type",
+    "demixing_parameter", "dispersed_type", "ensemble_curves", "find_clusters", "fit_diffusion",
+    "fit_envelope", "frame_observables", "half_time", "local_demixing", "mean_sem",
+    "mean_squared_displacement", "neighbor_counts", "pair_correlation", "plateau",
+    "random_demixing", "summarize", "transport_coefficients", "unwrap",
 ]

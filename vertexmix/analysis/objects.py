@@ -1,0 +1,401 @@
+"""Tissue-aware analysis objects in the compute pattern (freud): configure in ``__init__``,
+feed a tissue or a trajectory to ``compute(...)`` (which returns the object), read the
+results as properties::
+
+    from vertexmix.analysis import Clusters, Demixing, MSD, PairCorrelation
+    Demixing().compute(tissue).dp_excess
+    gr = PairCorrelation(r_max=4.0, bin_width=0.05)
+    for frame in traj.iter_tissues(50):
+        gr.compute(frame, reset=False)      # accumulates frames
+    gr.plot()
+    MSD().compute("run.h5").d_eff
+
+Each object only gathers the tissue's arrays and calls the array functions of
+:mod:`~vertexmix.analysis.mixing`, :mod:`~vertexmix.analysis.structure` and
+:mod:`~vertexmix.analysis.transport`, so its numbers are exactly theirs (definitions and
+units in those modules). Reading a result before ``compute`` raises
+:class:`NotComputedError`. ``plot(ax=None)`` draws on ``ax`` (a new figure when None) and
+returns the Axes; no matplotlib backend is selected.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import ConfigError, VertexmixError
+from ..geometry import cell_centroids
+from ..io import Trajectory
+from ..validate import real_number, whole_number
+from . import mixing, structure, transport
+from .trajectory import gr_bins
+
+
+class NotComputedError(VertexmixError, AttributeError):
+    """A result of an analysis object was read before its ``compute`` was called."""
+
+
+class _Compute:
+    """Holds the last result; ``_need`` refuses to read it before ``compute``."""
+
+    _result = None
+
+    def _need(self):
+        if self._result is None:
+            raise NotComputedError(f"{type(self).__name__}: no result yet; call "
+                                   f".compute(...) first")
+        return self._result
+
+    def __repr__(self) -> str:
+        if self._result is None:
+            return f"{type(self).__name__}({self._config()}not computed)"
+        return f"{type(self).__name__}({self._config()}{self._summary()})"
+
+    def _config(self) -> str:
+        return ""
+
+    def _summary(self) -> str:  # pragma: no cover - every subclass defines it
+        raise NotImplementedError
+
+
+def _axes(ax):
+    if ax is None:
+        import matplotlib.pyplot as plt
+
+        ax = plt.figure(figsize=(5.0, 3.6), constrained_layout=True).add_subplot()
+    return ax
+
+
+class Demixing(_Compute):
+    """Demixing parameter DP (eq. 3) of a tissue, its mixed-state baseline and excess,
+    the composition-corrected DP per type and the per-cell ``DP_j``
+    (:mod:`vertexmix.analysis.mixing`). ``include``: optional (N,) mask of counted cells."""
+
+    def compute(self, tissue, include=None) -> Demixing:
+        types, pairs = tissue.cell_types, tissue.cell_neighbor_pairs()
+        self._result = {
+            "dp": mixing.demixing_parameter(types, pairs, include),
+            "dp_random": mixing.demixing_baseline(types),
+            "dp_by_type": mixing.demixing_by_type(types, pairs, include),
+            "local": mixing.local_demixing(types, pairs),
+            "types": np.array(types, copy=True),
+        }
+        return self
+
+    @property
+    def dp(self) -> float:
+        """DP = <2 (N_s/N_t - 1/2)> over the (included) cells."""
+        return self._need()["dp"]
+
+    @property
+    def dp_random(self) -> float:
+        """Expected DP of a random placement of this tissue's types (the mixed state)."""
+        return self._need()["dp_random"]
+
+    @property
+    def dp_excess(self) -> float:
+        """``dp - dp_random``: the demixing relative to the mixed state."""
+        return self.dp - self.dp_random
+
+    @property
+    def dp_by_type(self) -> dict[int, float]:
+        """Composition-corrected ``DP_b`` of each type ``b``."""
+        return dict(self._need()["dp_by_type"])
+
+    @property
+    def local(self) -> np.ndarray:
+        """Per-cell ``DP_j`` (N,), NaN for a cell without neighbours."""
+        return self._need()["local"].copy()
+
+    def _summary(self) -> str:
+        return (f"N={self._need()['types'].size}, dp={self.dp:.4f}, "
+                f"dp_random={self.dp_random:.4f}, dp_excess={self.dp_excess:.4f}")
+
+    def plot(self, ax=None):
+        """Histogram of the per-cell ``DP_j`` of each type, with DP and its baseline."""
+        res = self._need()
+        ax = _axes(ax)
+        bins = np.linspace(-1.0, 1.0, 17)
+        for b in np.unique(res["types"]):
+            v = res["local"][res["types"] == b]
+            ax.hist(v[np.isfinite(v)], bins=bins, histtype="step", label=f"type {b}")
+        ax.axvline(self.dp, color="k", lw=1, label=f"DP = {self.dp:.3f}")
+        ax.axvline(self.dp_random, color="k", ls=":", lw=1, label="mixed state")
+        ax.set_xlabel("DP_j = 2 (N_s/N_t - 1/2)")
+        ax.set_ylabel("cells")
+        ax.legend(fontsize=7)
+        return ax
+
+
+class Clusters(_Compute):
+    """Same-type clusters of a tissue (connected same-type neighbours), with radii from
+    centres unwrapped along each cluster's bonds (:func:`~vertexmix.analysis.mixing.
+    find_clusters`). Per-type means run over clusters of at least ``min_size`` cells that
+    do not wrap the box."""
+
+    def __init__(self, min_size: int = 2) -> None:
+        self.min_size = whole_number("min_size", min_size, lo=1)
+
+    def compute(self, tissue) -> Clusters:
+        self._result = mixing.find_clusters(tissue.cell_types, tissue.cell_neighbor_pairs(),
+                                            cell_centroids(tissue), tissue.box)
+        return self
+
+    @property
+    def result(self) -> mixing.Clusters:
+        """The underlying :class:`vertexmix.analysis.mixing.Clusters` record."""
+        return self._need()
+
+    @property
+    def labels(self) -> np.ndarray:
+        """Cluster id of every cell (N,)."""
+        return self._need().labels
+
+    @property
+    def cluster_types(self) -> np.ndarray:
+        """Cell type of every cluster, indexed by cluster id."""
+        return self._need().types
+
+    @property
+    def sizes(self) -> np.ndarray:
+        """Number of cells of every cluster."""
+        return self._need().sizes
+
+    @property
+    def radius(self) -> np.ndarray:
+        """Equivalent-disc radius ``sqrt(2) R_g`` of every cluster (NaN if it wraps)."""
+        return self._need().radius
+
+    @property
+    def radius_gyration(self) -> np.ndarray:
+        """Radius of gyration ``R_g`` of every cluster (NaN if it wraps)."""
+        return self._need().radius_gyration
+
+    @property
+    def percolating(self) -> np.ndarray:
+        """Whether each cluster wraps around the periodic box."""
+        return self._need().percolating
+
+    def _per_type(self, get) -> dict[int, float]:
+        res = self._need()
+        return {int(b): get(res, int(b)) for b in np.unique(res.types)}
+
+    @property
+    def wraps(self) -> dict[int, bool]:
+        """Per type: whether one of its clusters wraps the box (stripe, network)."""
+        return self._per_type(lambda r, b: r.wraps(b))
+
+    @property
+    def mean_radius(self) -> dict[int, float]:
+        """Per type: mean equivalent-disc radius over its clusters (``min_size``, not
+        wrapping)."""
+        return self._per_type(lambda r, b: r.mean_radius(b, self.min_size))
+
+    @property
+    def mean_radius_gyration(self) -> dict[int, float]:
+        """Per type: mean ``R_g`` over the same clusters as :attr:`mean_radius`."""
+        return self._per_type(lambda r, b: r.mean_radius(b, self.min_size, gyration=True))
+
+    @property
+    def largest_fraction(self) -> dict[int, float]:
+        """Per type: the largest cluster's share of the type's cells."""
+        return self._per_type(lambda r, b: r.largest_fraction(b))
+
+    @property
+    def dispersed_type(self) -> int:
+        """The type whose largest cluster holds the smaller share of its cells."""
+        return mixing.dispersed_type(self.largest_fraction)
+
+    def _config(self) -> str:
+        return f"min_size={self.min_size}, "
+
+    def _summary(self) -> str:
+        r = self.mean_radius
+        return (f"{self.sizes.size} clusters, R=" + "/".join(f"{r[b]:.3g}" for b in sorted(r))
+                + f", wraps={self.wraps}")
+
+    def plot(self, ax=None):
+        """Number of clusters of each size, per type (log-log)."""
+        res = self._need()
+        ax = _axes(ax)
+        for b in np.unique(res.types):
+            size, count = np.unique(res.sizes[res.types == b], return_counts=True)
+            ax.plot(size, count, "o-", ms=3, label=f"type {b}")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("cluster size (cells)")
+        ax.set_ylabel("clusters")
+        ax.legend(fontsize=7)
+        return ax
+
+
+class PairCorrelation(_Compute):
+    """Pair correlation ``g_ab(r)`` of the cell centroids in the periodic box on bins of
+    ``bin_width`` up to ``r_max`` (at most half the shorter box side; lengths in
+    sqrt(<A0>)), :func:`~vertexmix.analysis.structure.pair_correlation`. ``compute(tissue,
+    reset=False)`` adds the frame to the previous ones (ratio of summed estimators,
+    :func:`~vertexmix.analysis.structure.average`)."""
+
+    def __init__(self, r_max: float, bin_width: float = 0.05) -> None:
+        self.r_max = real_number("r_max", r_max, lo=0.0, open_lo=True)
+        self.n_bins = gr_bins(self.r_max, bin_width)
+        self.bin_width = float(bin_width)
+
+    def compute(self, tissue, reset: bool = True) -> PairCorrelation:
+        frame = structure.pair_correlation(cell_centroids(tissue), tissue.cell_types,
+                                           self.r_max, self.n_bins, box=tissue.box)
+        if reset or self._result is None:
+            self._result = frame
+        else:
+            self._result = structure.average([self._result, frame])
+        return self
+
+    @property
+    def result(self) -> structure.PairCorrelation:
+        """The underlying :class:`vertexmix.analysis.structure.PairCorrelation` record."""
+        return self._need()
+
+    @property
+    def r(self) -> np.ndarray:
+        """Bin centres."""
+        return self._need().r
+
+    @property
+    def g(self) -> dict:
+        """``g[(a, b)]`` for ``a <= b`` and ``g["all"]``, one value per bin."""
+        return self._need().g
+
+    @property
+    def g_err(self) -> dict:
+        """Poisson standard error of every ``g`` bin."""
+        return self._need().g_err
+
+    @property
+    def n_frames(self) -> int:
+        """Number of frames accumulated."""
+        return self._need().n_frames
+
+    def decay_length(self, pair=(1, 1)) -> float:
+        """Decay length ``xi`` of the envelope of ``|g_pair - 1|``
+        (:func:`~vertexmix.analysis.structure.fit_envelope`, weighted by ``g_err``)."""
+        res = self._need()
+        key = pair if pair == "all" else tuple(pair)
+        return structure.decay_length(res.r, res.g[key], sigma=res.g_err[key])
+
+    def _config(self) -> str:
+        return f"r_max={self.r_max:g}, bin_width={self.bin_width:g}, "
+
+    def _summary(self) -> str:
+        return f"{self.n_frames} frame(s)"
+
+    def plot(self, ax=None, pair=(1, 1)):
+        """``g_00``, ``g_01`` and ``g_11`` (``pair`` drawn bold), as in ``vertexmix analyze``."""
+        from ..plot_analysis import plot_gr
+
+        return plot_gr(self._need(), ax, pair=pair)
+
+
+class MSD(_Compute):
+    """Mean squared displacement (eq. 5, all time origins, mean displacement of the tissue
+    removed) of a trajectory, with ``D_s`` (eq. 6) fitted over ``fit_range`` (default
+    ``[0.1, 0.5]`` of the analysed duration), ``D_eff = D_s / (mu T)`` (eq. 7) and
+    ``tau_s`` (:mod:`vertexmix.analysis.transport`). ``compute(trajectory)`` takes a
+    :class:`~vertexmix.io.Trajectory` or its path; frames before ``t_eq`` (tau after the
+    first frame; default 0: every frame) are left out, and every ``every``-th frame is used.
+    """
+
+    def __init__(self, t_eq: float = 0.0, every: int = 1, fit_range=None) -> None:
+        self.t_eq = real_number("t_eq", t_eq, lo=0.0)
+        self.every = whole_number("every", every, lo=1)
+        self.fit_range = None if fit_range is None else tuple(float(v) for v in fit_range)
+
+    def compute(self, trajectory) -> MSD:
+        if isinstance(trajectory, (str, Path)):
+            with Trajectory(trajectory) as traj:
+                return self.compute(traj)
+        traj = trajectory
+        idx = np.arange(0, len(traj), self.every)
+        times = traj.times[idx]
+        idx = idx[times >= times[0] + self.t_eq * (1 - 1e-12)]
+        if idx.size < 2:
+            raise ConfigError(f"t_eq: {self.t_eq:g} tau leaves {idx.size} frame(s) of "
+                              f"{traj.path}; the MSD needs two")
+        frames = np.stack([cell_centroids(traj.tissue(int(i))) for i in idx])
+        msd = transport.mean_squared_displacement(transport.unwrap(frames, traj.box),
+                                                  traj.times[idx], traj.cell_types)
+        fit = transport.fit_diffusion(msd.t, msd.msd, self.fit_range)
+        mu, temp = traj.integrator.mu, traj.integrator.temperature
+        self._result = {"msd": msd, "fit": fit, "mu": mu, "temperature": temp,
+                        "by_type": {b: transport.fit_diffusion(msd.t, m, (fit.t_min, fit.t_max))
+                                    for b, m in msd.by_type.items()}}
+        return self
+
+    @property
+    def result(self) -> transport.MSD:
+        """The underlying :class:`vertexmix.analysis.transport.MSD` record."""
+        return self._need()["msd"]
+
+    @property
+    def lag_times(self) -> np.ndarray:
+        """Lag times (lag 0 first), in tau."""
+        return self.result.t
+
+    @property
+    def msd(self) -> np.ndarray:
+        """MSD over all cells at every lag, in <A0>."""
+        return self.result.msd
+
+    @property
+    def msd_by_type(self) -> dict[int, np.ndarray]:
+        """MSD over the cells of each type (drift still that of all cells)."""
+        return self.result.by_type
+
+    @property
+    def fit(self) -> transport.DiffusionFit:
+        """The fit ``MSD = 4 D_s t + b`` over its window."""
+        return self._need()["fit"]
+
+    def _coefficients(self, d_s: float) -> dict[str, float]:
+        res = self._need()
+        return transport.transport_coefficients(d_s, res["mu"], res["temperature"])
+
+    @property
+    def d_s(self) -> float:
+        """Self-diffusion constant ``D_s`` (sqrt(<A0>)^2 / tau)."""
+        return self.fit.d_s
+
+    @property
+    def d_eff(self) -> float:
+        """Effective diffusivity ``D_eff = D_s / (mu T)`` (dimensionless)."""
+        return self._coefficients(self.d_s)["d_eff"]
+
+    @property
+    def d_eff_by_type(self) -> dict[int, float]:
+        """``D_eff`` of each type, fitted over the same window."""
+        return {b: self._coefficients(f.d_s)["d_eff"]
+                for b, f in self._need()["by_type"].items()}
+
+    @property
+    def tau_s(self) -> float:
+        """``1 / (4 D_s)``: time for a cell to move its own size (tau)."""
+        return self._coefficients(self.d_s)["tau_s"]
+
+    def _config(self) -> str:
+        return f"t_eq={self.t_eq:g}, every={self.every}, "
+
+    def _summary(self) -> str:
+        return f"{self.lag_times.size} lags, d_eff={self.d_eff:.4g}"
+
+    def plot(self, ax=None):
+        """MSD per type, log-log, with the diffusive fit, as in ``vertexmix analyze``."""
+        from ..plot_analysis import plot_msd
+
+        res = self.result
+        nan = np.full(res.t.size, np.nan)
+        curves = {"msd_t": res.t, "msd": res.msd, "msd_sem": nan,
+                  **{f"msd_type{b}": res.by_type.get(b, nan) for b in (0, 1)}}
+        return plot_msd(curves, ax, fit=self.fit, d_eff=self.d_eff)
+
+
+__all__ = ["Clusters", "Demixing", "MSD", "NotComputedError", "PairCorrelation"]
