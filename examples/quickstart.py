@@ -12,6 +12,7 @@ import vertexmix as vm
 from vertexmix.analysis.mixing import demixing_parameter
 from vertexmix.io import CheckpointWriter, Trajectory, TrajectoryWriter
 from vertexmix.plot import plot_tissue
+from vertexmix.triggers import Periodic
 
 out = Path(sys.argv[1] if len(sys.argv) > 1 else "quickstart-out")
 out.mkdir(parents=True, exist_ok=True)
@@ -21,15 +22,18 @@ tissue = vm.assign_types(vm.random_tissue(100, seed=1), "random", seed=2)
 model = vm.VertexModel.bidisperse(s_av=3.85, delta=0.4, ka=100.0)
 sim = vm.Simulation(tissue, model, vm.Brownian(dt=0.001, temperature=0.01), seed=3)
 
-# operations run on periodic triggers: a frame every 500 steps, a checkpoint every 5000
-writer = TrajectoryWriter(out / "trajectory.h5", 500, sim, overwrite=True)
-sim.operations += [writer, CheckpointWriter(out / "checkpoint.h5", 5000)]
-sim.run(5000)
-writer.close()
+print(sim)
+
+# operations run on triggers: a frame every 500 steps, a checkpoint every 5000 (the
+# simulation runs analysers, then writers, then checkpoints, in whatever order they are added)
+with TrajectoryWriter(out / "trajectory.h5", Periodic(500), overwrite=True) as writer:
+    sim.operations += [CheckpointWriter(out / "checkpoint.h5", Periodic(5000)), writer]
+    sim.run(5000)
 print(sim.summary())
 
 # read the trajectory back, frame by frame
 with Trajectory(out / "trajectory.h5") as traj:
+    print(traj)
     dp = [demixing_parameter(t.cell_types, t.cell_neighbor_pairs()) for t in traj.iter_tissues()]
     times = traj.times
 

@@ -4,8 +4,10 @@ import numpy as np
 import pytest
 
 import vertexmix as vm
-from vertexmix.errors import ConfigError, TopologyError
-from vertexmix.io import Trajectory, TrajectoryWriter
+from vertexmix.analysis.live import LiveAnalyzer
+from vertexmix.errors import ConfigError, TopologyError, TrajectoryError
+from vertexmix.io import CheckpointWriter, Trajectory, TrajectoryWriter, read_checkpoint
+from vertexmix.triggers import Periodic
 
 MODEL = vm.VertexModel.bidisperse(3.85, 0.4, 2.5, gamma=0.1)
 HOT = vm.Brownian(dt=0.005, temperature=0.05)
@@ -96,3 +98,81 @@ def test_reprs_are_one_short_line(tmp_path):
         assert "\n" not in text and len(text) < 120, text
         for part in parts:
             assert part in text, (part, text)
+
+
+def test_periodic_trigger_steps_and_bad_periods():
+    t = Periodic(10, phase=3)
+    assert [s for s in range(40) if t(s)] == [3, 13, 23, 33]
+    assert [t.next_after(s) for s in (0, 2, 3, 12, 13)] == [3, 3, 13, 13, 23]
+    assert Periodic(5).next_after(0) == 5 and Periodic(5)(0)
+    for bad in (0, -1, 2.5, True):
+        with pytest.raises(ConfigError, match="period"):
+            Periodic(bad)
+    with pytest.raises(ConfigError, match="phase"):
+        Periodic(5, phase=-1)
+
+
+class Recorder:
+    def __init__(self, trigger, log):
+        self.trigger, self.log = trigger, log
+
+    def __call__(self, sim):
+        self.log.append(sim.step)
+
+
+def test_operations_run_on_phased_triggers_and_ints_still_work():
+    sim = vm.Simulation(mixture(16), MODEL, HOT, seed=1)
+    a, b = [], []
+    sim.operations += [Recorder(Periodic(10, phase=5), a), Recorder(20, b)]
+    sim.run(45)
+    assert a == [0, 5, 15, 25, 35, 45]  # step 0: every operation sees the initial state
+    assert b == [0, 20, 40]
+
+
+class Spy:
+    """Wraps an operation (same stage, trigger and attach) and logs its calls."""
+
+    def __init__(self, op, log):
+        self.op, self.log = op, log
+        self.stage, self.trigger = op.stage, op.trigger
+        self.attach = getattr(op, "attach", lambda sim: None)
+
+    def __call__(self, sim):
+        self.log.append((type(self.op).__name__, sim.step))
+        self.op(sim)
+
+
+def test_analyser_writer_and_checkpoint_run_in_stage_order_however_appended(tmp_path):
+    """Appended in the reverse order, the analyser's sample of step 20 is stored before the
+    frame of step 20, and the checkpoint of step 20 follows that frame. The writer needs
+    no simulation at construction and is closed by its with block."""
+    sim = vm.Simulation(mixture(16), MODEL, HOT, seed=1)
+    log = []
+    with TrajectoryWriter(tmp_path / "run.h5", Periodic(10)) as writer:
+        ops = [CheckpointWriter(tmp_path / "check.h5", Periodic(20)), writer,
+               LiveAnalyzer(writer, Periodic(20))]
+        sim.operations += [Spy(op, log) for op in ops]
+        sim.run(20)
+    assert not writer.file.id.valid
+    assert [name for name, step in log if step == 20] == [
+        "LiveAnalyzer", "TrajectoryWriter", "CheckpointWriter"]
+    restored, _ = read_checkpoint(tmp_path / "check.h5")
+    with Trajectory(tmp_path / "run.h5") as traj:
+        assert traj.steps.tolist() == [0, 10, 20]
+        assert traj.model == MODEL and traj.integrator == HOT
+        assert np.array_equal(traj.tissue(-1).positions, restored.tissue.positions)
+        assert traj.series("dp")[0].tolist() == [0, 20]
+    assert restored.step == 20
+
+
+def test_a_writer_without_a_simulation_refuses_series_and_existing_files(tmp_path):
+    writer = TrajectoryWriter(tmp_path / "run.h5", 10)
+    with pytest.raises(TrajectoryError, match="no frame written yet"):
+        writer.append_series("dp", 0, 0.0)
+    writer.close()  # nothing to close
+    assert not (tmp_path / "run.h5").exists()
+    TrajectoryWriter(tmp_path / "run.h5", 10, vm.Simulation(mixture(16), MODEL)).close()
+    with pytest.raises(TrajectoryError, match="exists already"):
+        TrajectoryWriter(tmp_path / "run.h5", 10)
+    with pytest.raises(ConfigError, match="mode"):
+        TrajectoryWriter(tmp_path / "run.h5", 10, mode="x")

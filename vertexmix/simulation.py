@@ -1,17 +1,6 @@
 """A simulation: a tissue, a model, an integrator, a random stream, and operations that run
-on periodic triggers (trajectory writer, checkpoint writer, analysers).
-
-Loop contract of :meth:`Simulation.run`:
-
-* when a run starts at step 0, every operation is called once on the initial state;
-* the kernel then advances in blocks up to the next step at which some operation is due
-  (``step % period == 0``), never checking triggers per step in Python;
-* at a due step the operations run in the order they were added (add analysers before the
-  trajectory writer, and the checkpoint writer last, so a checkpoint at step S follows
-  the frame of step S).
-
-Blocks do not change the trajectory: any partition of the same number of steps gives the
-same positions bit for bit.
+on triggers (:mod:`vertexmix.triggers`): analysers, trajectory writers, checkpoint writers.
+The loop is described in :meth:`Simulation.run`.
 """
 
 from __future__ import annotations
@@ -29,14 +18,28 @@ from .errors import ConfigError, SimulationError
 from .geometry import shape_indices
 from .model import VertexModel
 from .tissue import Tissue
+from .triggers import OTHER, Periodic, as_trigger
 
 
 class Operation(Protocol):
-    """Anything with a ``period`` (in steps) that is called as ``op(simulation)``."""
+    """Anything called as ``op(simulation)`` when its ``trigger`` is due (an operation with
+    a bare ``period`` in steps instead counts as ``Periodic(period)``). ``stage`` orders
+    the operations due at one step: :data:`~vertexmix.triggers.ANALYSE`, ``WRITE``,
+    ``CHECKPOINT``, ``OTHER`` (the default). An optional ``attach(simulation)`` is called
+    when a run starts."""
 
-    period: int
+    trigger: Periodic
 
     def __call__(self, simulation: Simulation) -> None: ...
+
+
+def _trigger(op) -> Periodic:
+    trigger = getattr(op, "trigger", None)
+    if trigger is None:
+        trigger = getattr(op, "period", None)
+    if trigger is None:
+        raise ConfigError(f"{type(op).__name__}: an operation needs a trigger or a period")
+    return as_trigger(trigger)
 
 
 class Simulation:
@@ -143,26 +146,42 @@ class Simulation:
                                   f"{instability_cause(self.model, g)}")
 
     def run(self, steps: int, *, progress: bool = False) -> None:
-        """Advance ``steps`` steps, calling the operations on their triggers (module doc)."""
+        """Advance ``steps`` steps, calling the operations on their triggers.
+
+        * The operations are ordered by stage: analysers, then trajectory writers, then
+          checkpoint writers, then operations that name no stage, each group in the
+          order of ``operations``; so a checkpoint at step S follows the frame and the
+          analysis of step S, whatever order they were appended in.
+        * Each operation's ``attach(simulation)``, where it has one, is called first.
+        * When a run starts at step 0, every operation is called once on the initial
+          state, whatever its trigger.
+        * The kernel then advances in blocks up to the next step at which some trigger is
+          due (no trigger is checked per step in Python); at that step the due operations
+          run in the order above.
+
+        Blocks do not change the trajectory: any partition of the same number of steps
+        gives the same positions bit for bit.
+        """
         steps = check_steps(steps)
-        for op in self.operations:
-            if not isinstance(getattr(op, "period", None), int) or op.period <= 0:
-                raise ConfigError(f"{type(op).__name__}: period must be a whole number > 0")
+        ops = sorted(self.operations, key=lambda op: getattr(op, "stage", OTHER))
+        triggers = [_trigger(op) for op in ops]
+        for op in ops:
+            attach = getattr(op, "attach", None)
+            if attach is not None:
+                attach(self)
         end = self.step + steps
         if self.step == 0:
-            for op in self.operations:
+            for op in ops:
                 op(self)
         bar = ProgressBar(steps, enabled=progress)
         wall0 = time.perf_counter()
         start = self.step
         while self.step < end:
-            nxt = end
-            for op in self.operations:
-                nxt = min(nxt, (self.step // op.period + 1) * op.period)
-            nxt = min(nxt, self.step + bar.block)
+            nxt = min([end, self.step + bar.block]
+                      + [trigger.next_after(self.step) for trigger in triggers])
             self.advance(nxt - self.step)
-            for op in self.operations:
-                if self.step % op.period == 0:
+            for op, trigger in zip(ops, triggers, strict=True):
+                if trigger(self.step):
                     op(self)
             bar.update(self, self.step - start, time.perf_counter() - wall0)
         elapsed = time.perf_counter() - wall0

@@ -1,9 +1,9 @@
-"""Analysis during a run: an operation that measures demixing every ``period`` steps.
+"""Analysis during a run: an operation that measures demixing when its trigger is due.
 
     sim = Simulation(tissue, model, Brownian(), seed=1)
-    writer = TrajectoryWriter("run.h5", 1000, sim)
-    sim.operations += [LiveAnalyzer(writer, 100), writer]
-    sim.run(100_000)
+    with TrajectoryWriter("run.h5", Periodic(1000)) as writer:
+        sim.operations += [writer, LiveAnalyzer(writer, Periodic(100))]
+        sim.run(100_000)
 
 At each trigger it stores, through ``writer.append_series(name, step, value)``, the time
 series (units: DP dimensionless, radii in sqrt(<A0>)):
@@ -32,6 +32,7 @@ import numpy as np
 
 from ..errors import ConfigError
 from ..geometry import cell_centroids
+from ..triggers import ANALYSE, Periodic, as_trigger
 from .trajectory import frame_observables
 
 SERIES = ("dp", "dp_random", "dp_excess", "dp_by_type", "cluster_radius",
@@ -39,16 +40,27 @@ SERIES = ("dp", "dp_random", "dp_excess", "dp_by_type", "cluster_radius",
 
 
 class LiveAnalyzer:
-    """An operation (``period`` in steps) measuring DP and clusters of ``sim.tissue``."""
+    """An operation measuring DP and clusters of ``sim.tissue`` when its trigger (a
+    :class:`~vertexmix.triggers.Periodic` or a period in steps) is due. It runs before
+    the trajectory writers due at the same step."""
 
-    def __init__(self, writer, period: int, *, store_centroids: bool = False) -> None:
-        if isinstance(period, bool) or not isinstance(period, (int, np.integer)) or period < 1:
-            raise ConfigError(f"analyze period: expected a whole number >= 1, got {period!r}")
+    stage = ANALYSE
+
+    def __init__(self, writer, trigger: Periodic | int, *,
+                 store_centroids: bool = False) -> None:
+        try:
+            self.trigger = as_trigger(trigger)
+        except ConfigError as exc:
+            raise ConfigError(f"analyze {exc}") from None
         self.writer = writer
-        self.period = int(period)
         self.store_centroids = bool(store_centroids)
         self.series: dict[str, list] = {name: [] for name in SERIES}
         self.last: dict | None = None
+
+    @property
+    def period(self) -> int:
+        """The trigger's period in steps."""
+        return self.trigger.period
 
     def __call__(self, sim) -> None:
         c = cell_centroids(sim.tissue)

@@ -18,6 +18,7 @@ from ..dynamics import Brownian
 from ..errors import TrajectoryError
 from ..model import VertexModel
 from ..tissue import Tissue
+from ..triggers import CHECKPOINT, Periodic, as_trigger
 from .hdf5 import CHECKPOINT_SCHEMA, CHECKPOINT_VERSION, check_schema, ensure_room, open_h5
 
 if TYPE_CHECKING:
@@ -81,12 +82,21 @@ _BIT_GENERATORS = ("PCG64", "PCG64DXSM", "MT19937", "Philox", "SFC64")
 
 
 class CheckpointWriter:
-    """An operation that writes a checkpoint every ``period`` steps (atomically)."""
+    """An operation that writes a checkpoint (atomically) when its trigger is due (a
+    :class:`~vertexmix.triggers.Periodic` or a period in steps); it runs after the
+    analysers and trajectory writers due at the same step."""
 
-    def __init__(self, path, period: int, config: dict | None = None) -> None:
+    stage = CHECKPOINT
+
+    def __init__(self, path, trigger: Periodic | int, config: dict | None = None) -> None:
         self.path = Path(path)
-        self.period = int(period)
+        self.trigger = as_trigger(trigger)
         self.config = config
+
+    @property
+    def period(self) -> int:
+        """The trigger's period in steps."""
+        return self.trigger.period
 
     def __call__(self, sim) -> None:
         write_checkpoint(self.path, sim, self.config)

@@ -16,7 +16,8 @@ import numpy as np
 
 from .. import __version__
 from ..atomic import no_room_reason, output_error
-from ..errors import TrajectoryError
+from ..errors import ConfigError, TrajectoryError
+from ..triggers import WRITE, Periodic, as_trigger
 from .hdf5 import SCHEMA, VERSION, check_schema, ensure_room, open_h5
 from .trajectory import check_frames
 
@@ -29,55 +30,88 @@ _GZIP = {"compression": "gzip", "compression_opts": 4, "shuffle": True}
 
 
 class TrajectoryWriter:
-    """An operation that appends a frame every ``period`` steps to an HDF5 trajectory.
+    """An operation that appends a frame to an HDF5 trajectory when its trigger is due
+    (a :class:`~vertexmix.triggers.Periodic` or a period in steps).
 
     ``mode="w"`` creates the file (refusing to overwrite unless ``overwrite``); ``"a"``
-    reopens it for a resumed run after :func:`truncate_trajectory`.
+    reopens it for a resumed run after :func:`truncate_trajectory`. A new file takes the
+    static data (box, cell types, model, integrator) from the simulation: the one passed
+    here, or else the first that calls or attaches the writer. A context manager::
+
+        with TrajectoryWriter("run.h5", Periodic(100)) as writer:
+            sim.operations.append(writer)
+            sim.run(10_000)
     """
 
-    def __init__(self, path, period: int, simulation, *, mode: str = "w",
+    stage = WRITE
+
+    def __init__(self, path, trigger: Periodic | int, simulation=None, *, mode: str = "w",
                  config: dict | None = None, overwrite: bool = False) -> None:
         self.path = Path(path)
-        self.period = int(period)
-        t = simulation.tissue
+        self.trigger = as_trigger(trigger)
+        self.config = config
+        self.file = None
+        self._broken = False
         if mode == "w":
             if self.path.exists() and not overwrite:
                 raise TrajectoryError(f"{self.path}: exists already (use --resume or --overwrite)")
-            self.path.parent.mkdir(parents=True, exist_ok=True)
-            f = open_h5(self.path, "w")
-            f.attrs["schema"] = SCHEMA
-            f.attrs["version"] = VERSION
-            f.attrs["created_by"] = f"vertexmix {__version__}"
-            f.attrs["units"] = json.dumps(UNITS)
-            f.attrs["box"] = t.box
-            f.attrs["model"] = json.dumps(simulation.model.as_dict())
-            f.attrs["integrator"] = json.dumps(simulation.integrator.as_dict())
-            f.attrs["config"] = json.dumps(config or {})
-            f.create_dataset("cell_types", data=t.cell_types)
-            g = f.create_group("frames")
-            nv, nc, ms = t.n_vertices, t.n_cells, t.cell_vertices.shape[1]
-            for name, shape, dtype, kw in (
-                ("step", (), np.int64, {}),
-                ("time", (), np.float64, {}),
-                ("energy", (), np.float64, {}),
-                ("t1_count", (), np.int64, {}),
-                ("positions", (nv, 2), np.float64, {}),
-                ("cell_vertices", (nc, ms), np.int32, _GZIP),
-                ("cell_nverts", (nc,), np.int32, _GZIP),
-            ):
-                chunk = (1,) + shape if shape else (1024,)
-                g.create_dataset(name, shape=(0,) + shape, maxshape=(None,) + shape,
-                                 dtype=dtype, chunks=chunk, **kw)
-            f.create_group("series")
-            f.flush()
-        else:
+            if simulation is not None:
+                self.attach(simulation)
+        elif mode == "a":
             f = open_h5(self.path, "r+")
             check_schema(f, self.path, SCHEMA)
             check_frames(f, self.path)
+            self.file = f
+        else:
+            raise ConfigError(f"mode: expected 'w' or 'a', got {mode!r}")
+
+    @property
+    def period(self) -> int:
+        """The trigger's period in steps."""
+        return self.trigger.period
+
+    def __enter__(self) -> TrajectoryWriter:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def attach(self, simulation) -> None:
+        """Create the file with the static data of ``simulation`` (once)."""
+        if self.file is not None:
+            return
+        t = simulation.tissue
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        f = open_h5(self.path, "w")
+        f.attrs["schema"] = SCHEMA
+        f.attrs["version"] = VERSION
+        f.attrs["created_by"] = f"vertexmix {__version__}"
+        f.attrs["units"] = json.dumps(UNITS)
+        f.attrs["box"] = t.box
+        f.attrs["model"] = json.dumps(simulation.model.as_dict())
+        f.attrs["integrator"] = json.dumps(simulation.integrator.as_dict())
+        f.attrs["config"] = json.dumps(self.config or {})
+        f.create_dataset("cell_types", data=t.cell_types)
+        g = f.create_group("frames")
+        nv, nc, ms = t.n_vertices, t.n_cells, t.cell_vertices.shape[1]
+        for name, shape, dtype, kw in (
+            ("step", (), np.int64, {}),
+            ("time", (), np.float64, {}),
+            ("energy", (), np.float64, {}),
+            ("t1_count", (), np.int64, {}),
+            ("positions", (nv, 2), np.float64, {}),
+            ("cell_vertices", (nc, ms), np.int32, _GZIP),
+            ("cell_nverts", (nc,), np.int32, _GZIP),
+        ):
+            chunk = (1,) + shape if shape else (1024,)
+            g.create_dataset(name, shape=(0,) + shape, maxshape=(None,) + shape,
+                             dtype=dtype, chunks=chunk, **kw)
+        f.create_group("series")
+        f.flush()
         self.file = f
-        self._broken = False
 
     def __call__(self, sim) -> None:
+        self.attach(sim)
         g = self.file["frames"]
         n = g["step"].shape[0]
         t = sim.tissue
@@ -109,6 +143,9 @@ class TrajectoryWriter:
 
     def append_series(self, name: str, step: int, value) -> None:
         """Append one sample of a named time series (a scalar or a fixed-shape array)."""
+        if self.file is None:
+            raise TrajectoryError(f"{self.path}: no frame written yet, so no file to add the "
+                                  f"series {name!r} to (attach the writer to a simulation)")
         value = np.asarray(value, dtype=np.float64)
         ensure_room(self.path, 2 * value.nbytes + 64)
         s = self.file["series"]
@@ -131,7 +168,7 @@ class TrajectoryWriter:
 
     def close(self) -> None:
         """Close the file (not after a write HDF5 failed: see :meth:`_failed`)."""
-        if self.file.id.valid and not self._broken:
+        if self.file is not None and self.file.id.valid and not self._broken:
             self.file.close()
 
 
