@@ -24,6 +24,9 @@ import numpy as np
 from .geometry import cell_areas_perimeters
 from .tissue import Tissue
 
+MIN_LINE_WIDTH = 0.01
+"""Thinnest edge line drawn by :func:`plot_tension_map` (points)."""
+
 
 def _min_image(d: np.ndarray, box: np.ndarray) -> np.ndarray:
     return d - box * np.round(d / box)
@@ -145,12 +148,14 @@ def plot_tension_map(tissue: Tissue, model, ax=None, *, max_width: float = 3.0,
         coll.set_alpha(0.35)
     et = edge_tensions(tissue, model)
     segs, owner = _segments(tissue, et.vertices)
-    # zero-length edges (four-fold vertices of FIRE minima) are invisible, and Agg's round
-    # caps on them take minutes to render: drop them
-    visible = np.hypot(*(segs[:, 1] - segs[:, 0]).T) > 1e-9
+    scale = max_width / max(float(np.abs(et.tension).max()), 1e-300)
+    # lines far below a pixel, in length (the four-fold vertices of FIRE minima, l ~ 1e-12)
+    # or in width (tensions ~ 1e-13 of fluid minima), are invisible, and Agg takes minutes
+    # to stroke them: they are not drawn
+    visible = ((np.hypot(*(segs[:, 1] - segs[:, 0]).T) > 1e-6 * float(np.max(tissue.box)))
+               & (np.abs(et.tension[owner]) * scale > MIN_LINE_WIDTH))
     segs, owner = segs[visible], owner[visible]
     t = et.tension[owner]
-    scale = max_width / max(float(np.abs(et.tension).max()), 1e-300)
     colors = np.where(t[:, None] > 0, np.array([[0.80, 0.10, 0.10, 1.0]]),
                       np.array([[0.10, 0.25, 0.85, 1.0]]))
     for het, style in ((False, "solid"), (True, "dashdot")):
