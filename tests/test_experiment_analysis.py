@@ -100,10 +100,11 @@ def test_synthetic_seeded_and_plots(tmp_path):
     tv = a.type_channel[iy, ix].astype(float)
     assert tv[typ == 1].mean() > 2 * (tv[typ == 0].mean() - 100)
     obs, vf = frame_observables(pts, typ, (-0.5, -0.5, 199.5, 199.5), n_null=5)
-    for path in (plots.overlay(a.nuclear, a.type_channel, pts, typ, tmp_path / "o.png"),
-                 plots.voronoi(vf, typ, tmp_path / "v.png"),
-                 plots.dp_time({"s": [obs, obs]}, tmp_path / "d.png"),
-                 plots.ratio_time({"s": [obs]}, tmp_path / "r.png"),
-                 plots.shape_histograms(rng.normal(4, 0.1, 50), rng.integers(0, 2, 50),
-                                        tmp_path / "h.png")):
+    plots.overlay(a.nuclear, a.type_channel, pts, typ, tmp_path / "o.png")
+    plots.voronoi(vf, typ, tmp_path / "v.png")
+    plots.dp_time({"s": [obs, obs]}, tmp_path / "d.png")
+    plots.ratio_time({"s": [obs]}, tmp_path / "r.png")
+    plots.shape_histograms(rng.normal(4, 0.1, 50), rng.integers(0, 2, 50), tmp_path / "h.png")
+    for name in ("o", "v", "d", "r", "h"):
+        path = tmp_path / f"{name}.png"
         assert path.stat().st_size > 1000 and path.read_bytes()[:4] == b"\x89PNG"

@@ -15,12 +15,17 @@ One way to fail (docs/cli.md, "Guarantees"):
   report it, exit status 3;
 * ``vertexmix --debug COMMAND ...`` shows the traceback of every error;
 * vertexmix's warnings (:class:`VertexmixWarning`) are one line, ``vertexmix: warning: ...``.
+
+The command line writes its figures to files: it selects matplotlib's Agg backend for
+itself at the start of :func:`main` (unless ``MPLBACKEND`` is set), before any command
+imports pyplot. The library never selects a backend (:mod:`vertexmix.plot`).
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 import traceback
 import warnings
@@ -77,7 +82,16 @@ def _one_line_warning(message, category, filename, lineno, file=None, line=None)
         _SHOW_WARNING(message, category, filename, lineno, file, line)
 
 
+def _select_backend() -> None:
+    """Agg for the command line's figures (module doc), unless the user set MPLBACKEND."""
+    if not os.environ.get("MPLBACKEND"):
+        import matplotlib
+
+        matplotlib.use("Agg")
+
+
 def main(argv: list[str] | None = None) -> int:
+    _select_backend()
     warnings.showwarning = _one_line_warning
     parser = build_parser()
     args = parser.parse_args(argv)

@@ -101,30 +101,30 @@ def frame_size(box: np.ndarray, width: int) -> tuple[int, int]:
 def render_frames(traj: Trajectory, chosen: range, color_by: str,
                   value_range: tuple[float, float] | None, size: tuple[int, int]
                   ) -> Iterator[np.ndarray]:
-    """Yield one (H, W, 3) uint8 image per frame index in ``chosen``."""
-    import matplotlib.pyplot as plt
+    """Yield one (H, W, 3) uint8 image per frame index in ``chosen``, rendered by
+    matplotlib's Agg canvas whatever the selected backend (no pyplot figure)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
 
     from .plot import plot_tissue
 
     w, h = size
     times, steps = traj.times, traj.steps
-    fig = plt.figure(figsize=(w / 100, h / 100), dpi=100)
-    try:
-        for i in chosen:
-            fig.clf()
-            ax = fig.add_axes((0.1, 0.1, 0.8, 0.82))
-            tissue = traj.tissue(i)
-            values = cell_values(tissue, color_by)
-            title = f"t = {times[i]:.6g}   (step {int(steps[i])})"
-            plot_tissue(tissue, ax, values=values, cmap=CMAPS.get(color_by, "viridis"),
-                        title=title, legend=True)
-            if values is not None:
-                ax.collections[0].set_clim(*value_range)
-                fig.axes[-1].set_ylabel(LABELS[color_by], fontsize=8)
-            fig.canvas.draw()
-            yield np.asarray(fig.canvas.buffer_rgba())[..., :3].copy()
-    finally:
-        plt.close(fig)
+    fig = Figure(figsize=(w / 100, h / 100), dpi=100)
+    canvas = FigureCanvasAgg(fig)
+    for i in chosen:
+        fig.clf()
+        ax = fig.add_axes((0.1, 0.1, 0.8, 0.82))
+        tissue = traj.tissue(i)
+        values = cell_values(tissue, color_by)
+        title = f"t = {times[i]:.6g}   (step {int(steps[i])})"
+        plot_tissue(tissue, ax, values=values, cmap=CMAPS.get(color_by, "viridis"),
+                    title=title, legend=True)
+        if values is not None:
+            ax.collections[0].set_clim(*value_range)
+            fig.axes[-1].set_ylabel(LABELS[color_by], fontsize=8)
+        canvas.draw()
+        yield np.asarray(canvas.buffer_rgba())[..., :3].copy()
 
 
 def _writer(tmp: Path, suffix: str, fps: float) -> tuple[object, Callable[[np.ndarray], None]]:

@@ -2,21 +2,65 @@
 
 Colours follow the paper's figures: type 0 (lower s0, solid-like; or the small cells)
 yellow, type 1 (higher s0, fluid-like) blue.
+
+How vertexmix plots (every plotting module follows it: :mod:`vertexmix.plot_analysis`,
+:mod:`vertexmix.plot_timeseries`, :mod:`vertexmix.plot_sweep`,
+:mod:`vertexmix.experiment.plots`, the studies' figures, the movie frames):
+
+* **No backend is selected by the library.** Importing any vertexmix module leaves
+  ``matplotlib.get_backend()`` as it was, so a notebook's inline figures keep showing.
+  The command line selects Agg for itself (:func:`vertexmix.cli.main`, unless
+  ``MPLBACKEND`` is set).
+* **Every plotting function takes an optional ``ax`` and returns the Axes it drew on**
+  (its figure is ``ax.figure``), so that figures compose: ``fig, (a, b) =
+  plt.subplots(1, 2); plot_tissue(t, ax=a); plot_dp(curves, ax=b)``. Without ``ax`` it
+  draws on a new pyplot figure, which a notebook shows and a script closes.
+* **Files are written without pyplot.** A function that writes a file (``path=`` or a
+  ``save_*`` function) draws on a bare :class:`matplotlib.figure.Figure` when it is not
+  given ``ax``, so nothing is left open in pyplot; the PNG is written atomically
+  (:func:`vertexmix.atomic.savefig`) through matplotlib's Agg canvas, whatever the
+  selected backend. Given ``ax``, it saves ``ax.figure`` and leaves it to the caller.
 """
 
 from __future__ import annotations
 
-import matplotlib
+import os
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.collections import PolyCollection  # noqa: E402
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.collections import PolyCollection
+from matplotlib.colors import to_rgba
 
-from .geometry import unwrapped_polygons  # noqa: E402
+from .geometry import unwrapped_polygons
 
 TYPE_COLORS = ("#f2c12e", "#3b6fb6")
 TYPE_LABELS = ("type 0", "type 1")
+
+
+def new_axes(figsize: tuple[float, float], *, for_file: bool = False, **figure_kw) -> Axes:
+    """The Axes of a new figure of ``figsize`` inches (module doc): a bare
+    :class:`~matplotlib.figure.Figure` when it is drawn only ``for_file``, else a pyplot
+    figure (shown by a notebook). ``figure_kw`` go to the figure (e.g. ``layout``)."""
+    if for_file:
+        from matplotlib.figure import Figure
+
+        return Figure(figsize=figsize, **figure_kw).add_subplot()
+    import matplotlib.pyplot as plt
+
+    return plt.figure(figsize=figsize, **figure_kw).add_subplot()
+
+
+def save_axes(ax: Axes, path: str | os.PathLike | None, *, dpi: int = 130,
+              tight: bool = False) -> Axes:
+    """Write ``ax.figure`` as a PNG at ``path`` (atomically; nothing when ``path`` is
+    None), after ``tight_layout`` when ``tight``; returns ``ax``."""
+    if path is not None:
+        from .atomic import savefig
+
+        if tight:
+            ax.figure.tight_layout()
+        savefig(ax.figure, path, dpi=dpi)
+    return ax
 
 
 def periodic_polygons(tissue) -> tuple[list[np.ndarray], np.ndarray]:
@@ -38,19 +82,23 @@ def periodic_polygons(tissue) -> tuple[list[np.ndarray], np.ndarray]:
     return polys, np.asarray(owner, dtype=np.int64)
 
 
-def plot_tissue(tissue, ax=None, *, values=None, cmap="viridis", colors=TYPE_COLORS,
-                edgecolor="0.15", linewidth=0.5, title: str | None = None, legend: bool = True):
+def _tissue_axes(tissue, for_file: bool) -> Axes:
+    side = 6.0
+    return new_axes((side, side * tissue.box[1] / tissue.box[0]), for_file=for_file)
+
+
+def plot_tissue(tissue, ax: Axes | None = None, *, values=None, cmap="viridis",
+                colors=TYPE_COLORS, edgecolor="0.15", linewidth=0.5, title: str | None = None,
+                legend: bool = True) -> Axes:
     """Draw the tissue on ``ax`` (a new figure if None) and return the Axes.
 
     Cells are filled by type, or by ``values`` (one number per cell) through ``cmap``.
     """
     if ax is None:
-        side = 6.0
-        aspect = tissue.box[1] / tissue.box[0]
-        _, ax = plt.subplots(figsize=(side, side * aspect))
+        ax = _tissue_axes(tissue, for_file=False)
     polys, owner = periodic_polygons(tissue)
     if values is None:
-        face = np.asarray([matplotlib.colors.to_rgba(colors[t]) for t in tissue.cell_types])
+        face = np.asarray([to_rgba(colors[t]) for t in tissue.cell_types])
         coll = PolyCollection(polys, facecolors=face[owner], edgecolors=edgecolor,
                               linewidths=linewidth)
     else:
@@ -75,12 +123,10 @@ def plot_tissue(tissue, ax=None, *, values=None, cmap="viridis", colors=TYPE_COL
     return ax
 
 
-def save_snapshot(tissue, path, *, title: str | None = None, dpi: int = 150) -> None:
-    """Write a PNG of the tissue coloured by type (atomically)."""
-    from .atomic import savefig
-
-    ax = plot_tissue(tissue, title=title)
-    fig = ax.figure
-    fig.tight_layout()
-    savefig(fig, path, dpi=dpi)
-    plt.close(fig)
+def save_snapshot(tissue, path: str | os.PathLike, *, title: str | None = None,
+                  dpi: int = 150, ax: Axes | None = None) -> Axes:
+    """Write a PNG of the tissue coloured by type (atomically; on ``ax`` when given, else
+    on a bare figure, laid out tight) and return the Axes."""
+    tight = ax is None
+    ax = plot_tissue(tissue, ax if ax is not None else _tissue_axes(tissue, True), title=title)
+    return save_axes(ax, path, dpi=dpi, tight=tight)

@@ -1,22 +1,23 @@
 """Plots of the analysis results: DP(t), R(t), g(r) with its envelope fit, MSD with the
-diffusive fit. Each function draws on ``ax`` (a new figure if None) and returns the Axes.
-Curves are dicts as returned by :func:`vertexmix.analysis.trajectory.ensemble_curves`.
+diffusive fit. Each function draws on ``ax`` (a new figure if None) and returns the Axes;
+no backend is selected (conventions in :mod:`vertexmix.plot`). Curves are dicts as
+returned by :func:`vertexmix.analysis.trajectory.ensemble_curves`.
 """
 
 from __future__ import annotations
 
-import matplotlib
+import numpy as np
+from matplotlib.axes import Axes
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+from .plot import new_axes
 
 COLORS = ("#d9a400", "#3b6fb6")  # type 0 yellow, type 1 blue (as in vertexmix.plot)
 
 
-def _axes(ax):
+def _axes(ax: Axes | None, *, for_file: bool = False) -> Axes:
+    """``ax``, or the Axes of a new 5 x 3.6 inch figure (bare when ``for_file``)."""
     if ax is None:
-        _, ax = plt.subplots(figsize=(5.0, 3.6), constrained_layout=True)
+        ax = new_axes((5.0, 3.6), for_file=for_file, constrained_layout=True)
     return ax
 
 
@@ -27,8 +28,8 @@ def _band(ax, x, y, err, **kw):
     return line
 
 
-def plot_dp(curves: dict, ax=None, *, dp_final=None, t_half=None, n_runs: int = 1,
-            dp_random=None, t_eq=None):
+def plot_dp(curves: dict, ax: Axes | None = None, *, dp_final=None, t_half=None,
+            n_runs: int = 1, dp_random=None, t_eq=None) -> Axes:
     """DP(t) on a logarithmic time axis (t > 0), all cells and per type, +- SE, with the
     mixed-state baseline ``dp_random`` and the end of the equilibration ``t_eq``."""
     ax = _axes(ax)
@@ -55,7 +56,8 @@ def plot_dp(curves: dict, ax=None, *, dp_final=None, t_half=None, n_runs: int = 
     return ax
 
 
-def plot_cluster_radius(curves: dict, ax=None, *, dispersed: int | None = None):
+def plot_cluster_radius(curves: dict, ax: Axes | None = None, *,
+                        dispersed: int | None = None) -> Axes:
     """Mean cluster radius R(t) = sqrt(2) R_g per type (clusters of >= 2 cells)."""
     ax = _axes(ax)
     t = curves["time"]
@@ -71,7 +73,7 @@ def plot_cluster_radius(curves: dict, ax=None, *, dispersed: int | None = None):
     return ax
 
 
-def plot_gr(gr, ax=None, *, pair=(1, 1), fit=None):
+def plot_gr(gr, ax: Axes | None = None, *, pair=(1, 1), fit=None) -> Axes:
     """``g_ab(r)`` for the three pairs, with the exponential envelope ``1 +- A e^{-r/xi}``
     of ``pair`` when ``fit`` (an :class:`~vertexmix.analysis.structure.EnvelopeFit`)."""
     ax = _axes(ax)
@@ -94,7 +96,7 @@ def plot_gr(gr, ax=None, *, pair=(1, 1), fit=None):
     return ax
 
 
-def plot_msd(curves: dict, ax=None, *, fit=None, d_eff=None):
+def plot_msd(curves: dict, ax: Axes | None = None, *, fit=None, d_eff=None) -> Axes:
     """MSD(t) log-log, per type, with the fitted ``4 D_s t + b`` over its window."""
     ax = _axes(ax)
     t = curves["msd_t"]
@@ -116,7 +118,7 @@ def plot_msd(curves: dict, ax=None, *, fit=None, d_eff=None):
     return ax
 
 
-def plot_snapshot(tissue, ax=None, *, title: str | None = None):
+def plot_snapshot(tissue, ax: Axes | None = None, *, title: str | None = None) -> Axes:
     """Cells coloured by type (uses :func:`vertexmix.plot.plot_tissue`)."""
     from .plot import plot_tissue
 

@@ -18,20 +18,20 @@ A parameter whose values are all numbers is a numeric axis (sorted, at its value
 other (strings such as ``tissue.types = ["random", "sorted"]``, booleans) is a categorical
 axis: one evenly spaced position per distinct value, in the order the values first appear
 in ``points`` (the grid's order), labelled with the values.
+
+:func:`plot_sweep` draws on ``ax`` (a new figure if None) and returns the Axes; no backend
+is selected (conventions in :mod:`vertexmix.plot`).
 """
 
 from __future__ import annotations
 
 import os
 
-import matplotlib
+import numpy as np
+from matplotlib.axes import Axes
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.axes import Axes  # noqa: E402
-
-from .errors import ConfigError  # noqa: E402
+from .errors import ConfigError
+from .plot import new_axes, save_axes
 
 LABELS = {"model.s0": "s_av (mean preferred shape index)", "model.delta": "Delta = s0_2 - s0_1",
           "model.a0_ratio": "alpha = A0_2 / A0_1", "dynamics.temperature": "temperature T",
@@ -84,8 +84,13 @@ def _ticks(ax: Axes, which: str, ticks: np.ndarray, labels: list[str] | None) ->
     getattr(ax, f"set_{which}ticks")(ticks, labels=labels)
 
 
+def _sweep_axes(for_file: bool) -> Axes:
+    return new_axes((5.6, 4.2), for_file=for_file, constrained_layout=True)
+
+
 def plot_sweep(points: list[dict], quantity: str = "d_eff", ax: Axes | None = None) -> Axes:
-    """Draw ``quantity`` over the sweep (module doc) on ``ax``; returns the Axes."""
+    """Draw ``quantity`` over the sweep (module doc) on ``ax`` (a new figure if None);
+    returns the Axes."""
     if not points:
         raise ConfigError("sweep plot: no grid point has a finished run")
     vary = varying_parameters(points)
@@ -94,7 +99,7 @@ def plot_sweep(points: list[dict], quantity: str = "d_eff", ax: Axes | None = No
                           f"({', '.join(vary) or 'none'}); a plot takes one or two")
     mean, sem = _values(points, quantity)
     if ax is None:
-        _, ax = plt.subplots(figsize=(5.6, 4.2), constrained_layout=True)
+        ax = _sweep_axes(for_file=False)
     n_done = [int(p.get("n_done", 0)) for p in points]
     reps = f"{min(n_done)}-{max(n_done)}" if min(n_done) != max(n_done) else f"{n_done[0]}"
     if len(vary) == 1:
@@ -153,11 +158,9 @@ def _edges(values: np.ndarray) -> np.ndarray:
     return np.concatenate([[2 * v[0] - mid[0]], mid, [2 * v[-1] - mid[-1]]])
 
 
-def save_sweep_plot(points: list[dict], path: str | os.PathLike, quantity: str = "d_eff"
-                    ) -> None:
-    """Write :func:`plot_sweep` of ``quantity`` as a PNG at ``path`` (atomically)."""
-    from .atomic import savefig
-
-    ax = plot_sweep(points, quantity)
-    savefig(ax.figure, path, dpi=130)
-    plt.close(ax.figure)
+def save_sweep_plot(points: list[dict], path: str | os.PathLike, quantity: str = "d_eff",
+                    ax: Axes | None = None) -> Axes:
+    """Write :func:`plot_sweep` of ``quantity`` as a PNG at ``path`` (atomically; on
+    ``ax`` when given, else on a bare figure); returns the Axes."""
+    ax = plot_sweep(points, quantity, ax if ax is not None else _sweep_axes(for_file=True))
+    return save_axes(ax, path, dpi=130)

@@ -12,7 +12,8 @@ per type against time.
 
 Several trajectories form an ensemble, as in ``vertexmix analyze``: mean and standard
 error over the runs, on the frames they share. Each ``plot_*`` draws on ``ax`` (a new
-figure if None) and returns the Axes.
+figure if None) and returns the Axes; no backend is selected (conventions in
+:mod:`vertexmix.plot`).
 
 The mean shape index needs every frame's geometry, which ``analyze``'s streaming pass
 (:func:`vertexmix.analysis.trajectory.analyze_trajectory`) does not keep, so
@@ -24,14 +25,10 @@ from __future__ import annotations
 import os
 import warnings
 
-import matplotlib
+import numpy as np
+from matplotlib.axes import Axes
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.axes import Axes  # noqa: E402
-
-from .plot_analysis import COLORS, _axes, _band  # noqa: E402
+from .plot_analysis import COLORS, _axes, _band
 
 Q_RIGID = 3.81
 """Shape index at the rigidity transition of the single-type vertex model (Bi et al. 2015)."""
@@ -133,17 +130,16 @@ def plot_shape_index(ts: dict, ax: Axes | None = None) -> Axes:
 def timeseries_plots(paths: list[str | os.PathLike], out: str | os.PathLike, every: int = 1
                      ) -> list[str]:
     """Write ``energy.png``, ``t1_count.png`` and ``shape_index.png`` of the trajectories
-    ``paths`` (an ensemble) into the folder ``out``; returns the file names."""
+    ``paths`` (an ensemble) into the folder ``out`` (bare figures, no pyplot); returns the
+    file names."""
     from pathlib import Path
 
-    from .atomic import savefig
+    from .plot import save_axes
 
     ts = ensemble_timeseries([trajectory_timeseries(p, every) for p in paths])
     written = []
     for name, draw in (("energy.png", plot_energy), ("t1_count.png", plot_t1_count),
                        ("shape_index.png", plot_shape_index)):
-        ax = draw(ts)
-        savefig(ax.figure, Path(out) / name, dpi=130)
-        plt.close(ax.figure)
+        save_axes(draw(ts, _axes(None, for_file=True)), Path(out) / name, dpi=130)
         written.append(name)
     return written

@@ -166,10 +166,9 @@ def _write_series(args, main, controls: dict, units: dict, names, outputs: list[
         outputs.append(str(fn))
     series = {Path(main.source).stem: main.frames,
               **{k: v.frames for k, v in controls.items()}}
-    outputs.append(str(plots.dp_time(series, out / "dp_time.png", names=names,
-                                     time_unit=units["time"])))
-    outputs.append(str(plots.ratio_time(series, out / "ratio_time.png", names=names,
-                                        time_unit=units["time"])))
+    plots.dp_time(series, out / "dp_time.png", names=names, time_unit=units["time"])
+    plots.ratio_time(series, out / "ratio_time.png", names=names, time_unit=units["time"])
+    outputs += [str(out / "dp_time.png"), str(out / "ratio_time.png")]
     cols = {"r": mean.r}
     for label, gr in (("first", grs[0]), ("last", grs[-1]), ("mean", mean)):
         for key in ((0, 0), (0, 1), (1, 1), "all"):
@@ -182,12 +181,13 @@ def _write_series(args, main, controls: dict, units: dict, names, outputs: list[
     curves = {f"frame {fr[0]}": grs[0]}
     if len(fr) > 1:
         curves[f"frame {fr[-1]}"] = grs[-1]
-    outputs.append(str(plots.pair_correlation(curves, out / "gr.png", names=names,
-                                              length_unit=units["length"])))
+    plots.pair_correlation(curves, out / "gr.png", names=names, length_unit=units["length"])
+    outputs.append(str(out / "gr.png"))
     for label, f in (("first", fr[0]), ("last", fr[-1])):
         vf = voronoi_neighbors(main.points[f], main.window)
-        outputs.append(str(plots.voronoi(vf, main.types[f], out / f"voronoi_{label}.png",
-                                         names=names, title=f"Voronoi, frame {f}")))
+        plots.voronoi(vf, main.types[f], out / f"voronoi_{label}.png", names=names,
+                      title=f"Voronoi, frame {f}")
+        outputs.append(str(out / f"voronoi_{label}.png"))
         if len(fr) == 1:
             break
     return {"source": main.source, "window": list(main.window), "units": units,
@@ -352,9 +352,9 @@ def _write_images(args, stacks, results, names) -> list[str]:
     fr = sorted(res.points)
     for label, f in (("first", fr[0]), ("last", fr[-1])):
         nuc, typ = st.frame(f)
-        outputs.append(str(plots.overlay(
-            nuc, typ, res.points[f], res.types[f], args.out / f"overlay_{label}.png",
-            names=names, title=f"{st.path.name}, frame {f}")))
+        plots.overlay(nuc, typ, res.points[f], res.types[f], args.out / f"overlay_{label}.png",
+                      names=names, title=f"{st.path.name}, frame {f}")
+        outputs.append(str(args.out / f"overlay_{label}.png"))
         if len(fr) == 1:
             break
     return outputs

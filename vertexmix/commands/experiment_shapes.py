@@ -42,12 +42,11 @@ def run_shapes(args) -> int:
     iq, ia = isolate_statistics(q, t, iso_all), isolate_statistics(a, t, iso_all)
     outputs = [str(args.out / "shapes.csv")]
     write_text(args.out / "shapes.csv", "\n".join(rows) + "\n")
-    outputs.append(str(plots.shape_histograms(q, t, args.out / "shape_index_hist.png",
-                                              stats=sq, names=names)))
-    outputs.append(str(plots.shape_histograms(a, t, args.out / "area_hist.png", stats=sa,
-                                              names=names,
-                                              quantity=f"cell area ({lunit}$^2$)",
-                                              title="Cell area per type", reference=None)))
+    plots.shape_histograms(q, t, args.out / "shape_index_hist.png", stats=sq, names=names)
+    plots.shape_histograms(a, t, args.out / "area_hist.png", stats=sa, names=names,
+                           quantity=f"cell area ({lunit}$^2$)", title="Cell area per type",
+                           reference=None)
+    outputs += [str(args.out / "shape_index_hist.png"), str(args.out / "area_hist.png")]
     summary = {"command": "shapes", "files": files, "n_cells": int(q.size),
                "names": list(names), "tolerance_px": args.tolerance,
                "shape_index": {**sq.to_dict(), "per_isolate": iq.to_dict()},

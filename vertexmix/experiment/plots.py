@@ -1,8 +1,11 @@
 """Figures of the experiment analysis, like the paper's Fig. 6b-e, S10c and S11c.
 
-Every function draws on a new figure, saves it atomically as PNG and returns the path.
-Type colours follow :mod:`vertexmix.plot` (type 0 yellow, type 1 blue, as Ctr and
-E-cad-/- in Fig. 6); ``names`` relabel the types (e.g. ``("Ctr", "E-cad-/-")``).
+Every function draws on ``ax`` (a new figure if None), writes the figure atomically as a
+PNG at ``path`` when one is given, and returns the Axes (conventions in
+:mod:`vertexmix.plot`: no backend is selected, a figure made only for ``path`` is a bare
+:class:`~matplotlib.figure.Figure`). Type colours follow :mod:`vertexmix.plot` (type 0
+yellow, type 1 blue, as Ctr and E-cad-/- in Fig. 6); ``names`` relabel the types (e.g.
+``("Ctr", "E-cad-/-")``).
 """
 
 from __future__ import annotations
@@ -11,33 +14,35 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 import numpy as np
+from matplotlib.axes import Axes
 from matplotlib.collections import PolyCollection
-from matplotlib.figure import Figure
 
-from ..atomic import savefig
-from ..plot import TYPE_COLORS
+from ..plot import TYPE_COLORS, new_axes, save_axes
 from .neighbors import VoronoiFrame
 from .observables import FrameObservables
 
 DEFAULT_NAMES = ("type 0", "type 1")
 
 
-def _save(fig: Figure, path: str | Path, dpi: int = 120) -> Path:
-    fig.tight_layout()
-    savefig(fig, path, dpi=dpi)
-    return Path(path)
+def _axes(ax: Axes | None, path: str | Path | None, figsize: tuple[float, float]) -> Axes:
+    """``ax``, or the Axes of a new figure (bare when it is only for ``path``)."""
+    return ax if ax is not None else new_axes(figsize, for_file=path is not None)
 
 
-def shape_histograms(q: np.ndarray, types: np.ndarray, path: str | Path, *,
-                     stats=None, names: Sequence[str] = DEFAULT_NAMES,
+def _save(ax: Axes, path: str | Path | None, made: bool, dpi: int = 120) -> Axes:
+    """Save the figure at ``path`` (laid out tight when it was ``made`` here)."""
+    return save_axes(ax, path, dpi=dpi, tight=made)
+
+
+def shape_histograms(q: np.ndarray, types: np.ndarray, path: str | Path | None = None, *,
+                     ax: Axes | None = None, stats=None, names: Sequence[str] = DEFAULT_NAMES,
                      quantity: str = "shape index $P/\\sqrt{A}$",
                      title: str = "Shape index per cell type",
-                     reference: float | None = 3.813) -> Path:
+                     reference: float | None = 3.813) -> Axes:
     """Fig. 6b (S10b for areas): normalised histograms of the shape index (or another
     quantity) per type, mean +- SD in the legend, Welch's p-value in the title when
     ``stats`` is given; ``reference`` draws a dashed line (the rigidity point s0* = 3.81)."""
-    fig = Figure(figsize=(5.5, 4))
-    ax = fig.add_subplot()
+    made, ax = ax is None, _axes(ax, path, (5.5, 4))
     q, types = np.asarray(q), np.asarray(types)
     fin = q[np.isfinite(q)]
     bins = np.linspace(fin.min(), fin.max(), 26) if fin.size and np.ptp(fin) > 0 else 10
@@ -55,17 +60,16 @@ def shape_histograms(q: np.ndarray, types: np.ndarray, path: str | Path, *,
         title += f" (Welch t-test p = {stats.p:.2g})"
     ax.set(xlabel=quantity, ylabel="probability density", title=title)
     ax.legend(fontsize=8)
-    return _save(fig, path)
+    return _save(ax, path, made)
 
 
-def dp_time(series: Mapping[str, list[FrameObservables]], path: str | Path, *,
-            cell_types: Sequence[int] = (0, 1), names: Sequence[str] = DEFAULT_NAMES,
-            time_unit: str = "frame") -> Path:
+def dp_time(series: Mapping[str, list[FrameObservables]], path: str | Path | None = None, *,
+            ax: Axes | None = None, cell_types: Sequence[int] = (0, 1),
+            names: Sequence[str] = DEFAULT_NAMES, time_unit: str = "frame") -> Axes:
     """Fig. 6e / S11a: composition-corrected DP of each type against time for each sample
     (first sample solid, controls dashed); the grey band is +-1 SD of DP under random
     relabelling for the first sample."""
-    fig = Figure(figsize=(6, 4))
-    ax = fig.add_subplot()
+    made, ax = ax is None, _axes(ax, path, (6, 4))
     styles = ["-", "--", ":", "-."]
     for k, (label, res) in enumerate(series.items()):
         t = np.array([o.time for o in res])
@@ -80,29 +84,29 @@ def dp_time(series: Mapping[str, list[FrameObservables]], path: str | Path, *,
     ax.set(xlabel=f"time ({time_unit})", ylabel="demixing parameter $DP_b$",
            title="Demixing parameter per type (grey: random labelling ±1 SD)")
     ax.legend(fontsize=7)
-    return _save(fig, path)
+    return _save(ax, path, made)
 
 
-def ratio_time(series: Mapping[str, list[FrameObservables]], path: str | Path, *,
-               names: Sequence[str] = DEFAULT_NAMES, time_unit: str = "frame") -> Path:
+def ratio_time(series: Mapping[str, list[FrameObservables]], path: str | Path | None = None,
+               *, ax: Axes | None = None, names: Sequence[str] = DEFAULT_NAMES,
+               time_unit: str = "frame") -> Axes:
     """Fig. S10c: number ratio ``n_1 / n_0`` against time."""
-    fig = Figure(figsize=(5.5, 3.6))
-    ax = fig.add_subplot()
+    made, ax = ax is None, _axes(ax, path, (5.5, 3.6))
     for label, res in series.items():
         ax.plot([o.time for o in res], [o.ratio for o in res], "-o", ms=3, label=label)
     ax.axhline(1.0, color="gray", ls="--", lw=1)
     ax.set(xlabel=f"time ({time_unit})", ylabel=f"$N$({names[1]}) / $N$({names[0]})",
            title="Number ratio of the two types")
     ax.legend(fontsize=8)
-    return _save(fig, path)
+    return _save(ax, path, made)
 
 
-def pair_correlation(curves: Mapping[str, object], path: str | Path, *,
-                     names: Sequence[str] = DEFAULT_NAMES, length_unit: str = "px") -> Path:
+def pair_correlation(curves: Mapping[str, object], path: str | Path | None = None, *,
+                     ax: Axes | None = None, names: Sequence[str] = DEFAULT_NAMES,
+                     length_unit: str = "px") -> Axes:
     """Fig. S11c: ``g_00``, ``g_11`` and ``g_01`` for each labelled result
     (e.g. first and last frame), solid / dashed / dotted in turn."""
-    fig = Figure(figsize=(6, 4))
-    ax = fig.add_subplot()
+    made, ax = ax is None, _axes(ax, path, (6, 4))
     pair_colors = {(0, 0): TYPE_COLORS[0], (1, 1): TYPE_COLORS[1], (0, 1): "#b03a48"}
     styles = ["-", "--", ":", "-."]
     for k, (label, gr) in enumerate(curves.items()):
@@ -114,7 +118,7 @@ def pair_correlation(curves: Mapping[str, object], path: str | Path, *,
     ax.set(xlabel=f"r ({length_unit})", ylabel="$g_{ab}(r)$",
            title="Pair correlation (edge-corrected)")
     ax.legend(fontsize=7, ncol=2)
-    return _save(fig, path)
+    return _save(ax, path, made)
 
 
 def _norm(img: np.ndarray) -> np.ndarray:
@@ -123,8 +127,8 @@ def _norm(img: np.ndarray) -> np.ndarray:
 
 
 def overlay(nuclear: np.ndarray, type_channel: np.ndarray | None, points: np.ndarray,
-            types: np.ndarray, path: str | Path, *, names: Sequence[str] = DEFAULT_NAMES,
-            title: str = "Detected nuclei") -> Path:
+            types: np.ndarray, path: str | Path | None = None, *, ax: Axes | None = None,
+            names: Sequence[str] = DEFAULT_NAMES, title: str = "Detected nuclei") -> Axes:
     """The image (nuclei in magenta-grey, type channel in green) with a circle on every
     detected nucleus, coloured by its type."""
     n = _norm(nuclear)
@@ -132,8 +136,7 @@ def overlay(nuclear: np.ndarray, type_channel: np.ndarray | None, points: np.nda
     if type_channel is not None:
         rgb[..., 1] = np.maximum(rgb[..., 1], _norm(type_channel) * 0.8)
     h, w = n.shape
-    fig = Figure(figsize=(7, 7 * h / w + 0.4))
-    ax = fig.add_subplot()
+    made, ax = ax is None, _axes(ax, path, (7, 7 * h / w + 0.4))
     ax.imshow(rgb, interpolation="nearest")
     for b in (0, 1):
         m = np.asarray(types) == b
@@ -142,11 +145,12 @@ def overlay(nuclear: np.ndarray, type_channel: np.ndarray | None, points: np.nda
     ax.set(xlim=(-0.5, w - 0.5), ylim=(h - 0.5, -0.5), title=title)
     ax.set_axis_off()
     ax.legend(loc="upper right", fontsize=8, framealpha=0.8)
-    return _save(fig, path, dpi=150)
+    return _save(ax, path, made, dpi=150)
 
 
-def voronoi(vf: VoronoiFrame, types: np.ndarray, path: str | Path, *,
-            names: Sequence[str] = DEFAULT_NAMES, title: str = "Voronoi tessellation") -> Path:
+def voronoi(vf: VoronoiFrame, types: np.ndarray, path: str | Path | None = None, *,
+            ax: Axes | None = None, names: Sequence[str] = DEFAULT_NAMES,
+            title: str = "Voronoi tessellation") -> Axes:
     """Fig. 6d: Voronoi cells coloured by type; cells excluded from the statistics
     (unbounded or crossing the field's border) pale, drawn only inside the field."""
     x0, y0, x1, y1 = vf.window
@@ -159,8 +163,7 @@ def voronoi(vf: VoronoiFrame, types: np.ndarray, path: str | Path, *,
         polys.append(reg)
         c = np.array(_rgb(TYPE_COLORS[int(types[i])]))
         cols.append(c if vf.interior[i] else 0.55 * c + 0.45)
-    fig = Figure(figsize=(7, 7 * (y1 - y0) / (x1 - x0) + 0.4))
-    ax = fig.add_subplot()
+    made, ax = ax is None, _axes(ax, path, (7, 7 * (y1 - y0) / (x1 - x0) + 0.4))
     ax.add_collection(PolyCollection(polys, facecolors=cols, edgecolors="k", linewidths=0.4))
     ax.plot(vf.points[:, 0], vf.points[:, 1], "k.", ms=1.5)
     ax.set(xlim=(x0, x1), ylim=(y1, y0), aspect="equal",
@@ -170,7 +173,7 @@ def voronoi(vf: VoronoiFrame, types: np.ndarray, path: str | Path, *,
               + [Patch(color="0.8", label="excluded (border)")], loc="upper right",
               fontsize=8, framealpha=0.8)
     ax.set_axis_off()
-    return _save(fig, path, dpi=150)
+    return _save(ax, path, made, dpi=150)
 
 
 def _rgb(hexcol: str) -> tuple[float, float, float]:

@@ -227,12 +227,10 @@ class Context:
         return self.root / self.study.name
 
     def figure(self, fig, name: str, dpi: int = 110) -> Path:
-        """Save a matplotlib figure as ``<study>/<name>.png`` and close it."""
-        import matplotlib.pyplot as plt
-
+        """Save a matplotlib figure as ``<study>/<name>.png`` (one of :func:`plt_figure`:
+        a bare figure, which nothing else holds, so nothing is left open)."""
         path = self.out / f"{name}.png"
         savefig(fig, path, dpi=dpi)
-        plt.close(fig)
         self.files.append(path.name)
         return path
 
@@ -560,15 +558,13 @@ def time_base(n_cells: int, dt: float, temperature: float, time_tau: float, fram
 
 
 def plt_figure(ncols: int = 1, nrows: int = 1, width: float = 4.2, height: float = 3.4):
-    """A figure with an ``nrows x ncols`` grid of axes (always a 2-D array)."""
-    import matplotlib
+    """A bare :class:`~matplotlib.figure.Figure` (no pyplot, no backend selected: module
+    doc of :mod:`vertexmix.plot`) with an ``nrows x ncols`` grid of axes (always a 2-D
+    array), for :meth:`Context.figure`."""
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(nrows, ncols, figsize=(width * ncols, height * nrows),
-                             squeeze=False)
-    return fig, axes
+    fig = Figure(figsize=(width * ncols, height * nrows))
+    return fig, fig.subplots(nrows, ncols, squeeze=False)
 
 
 def colors(n: int, cmap: str | None = None) -> list:
