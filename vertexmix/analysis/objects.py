@@ -114,12 +114,15 @@ class Demixing(_Compute):
 
     def plot(self, ax=None):
         """Histogram of the per-cell ``DP_j`` of each type, with DP and its baseline."""
+        from ..plot_analysis import COLORS
+
         res = self._need()
         ax = _axes(ax)
         bins = np.linspace(-1.0, 1.0, 17)
         for b in np.unique(res["types"]):
             v = res["local"][res["types"] == b]
-            ax.hist(v[np.isfinite(v)], bins=bins, histtype="step", label=f"type {b}")
+            ax.hist(v[np.isfinite(v)], bins=bins, histtype="step", color=COLORS[int(b) % 2],
+                    label=f"type {b}")
         ax.axvline(self.dp, color="k", lw=1, label=f"DP = {self.dp:.3f}")
         ax.axvline(self.dp_random, color="k", ls=":", lw=1, label="mixed state")
         ax.set_xlabel("DP_j = 2 (N_s/N_t - 1/2)")
@@ -216,16 +219,20 @@ class Clusters(_Compute):
                 + f", wraps={self.wraps}")
 
     def plot(self, ax=None):
-        """Number of clusters of each size, per type (log-log)."""
+        """Cluster sizes, largest first, coloured by type; a hatched bar wraps the box."""
+        from ..plot_analysis import COLORS
+
         res = self._need()
         ax = _axes(ax)
+        order = np.argsort(-res.sizes, kind="stable")
         for b in np.unique(res.types):
-            size, count = np.unique(res.sizes[res.types == b], return_counts=True)
-            ax.plot(size, count, "o-", ms=3, label=f"type {b}")
-        ax.set_xscale("log")
-        ax.set_yscale("log")
-        ax.set_xlabel("cluster size (cells)")
-        ax.set_ylabel("clusters")
+            rank = np.flatnonzero(res.types[order] == b)
+            bars = ax.bar(rank + 1, res.sizes[order][rank], color=COLORS[int(b) % 2],
+                          label=f"type {b}")
+            for bar, k in zip(bars, order[rank], strict=True):
+                bar.set_hatch("//" if res.percolating[k] else "")
+        ax.set_xlabel("cluster (largest first; hatched: wraps the box)")
+        ax.set_ylabel("cells")
         ax.legend(fontsize=7)
         return ax
 
