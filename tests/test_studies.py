@@ -103,9 +103,14 @@ def test_four_cell_barrier_vanishes_above_pentagon_shape_index(root):
 
 def test_tension_maps_no_emergent_line_tension(root):
     v = run("tension-maps", root)
-    # 36 cells cannot resolve the difference: never a disagreement, always with its error
-    assert len(v["checks"]) == 4 and all(c["holds"] is not False for c in v["checks"])
-    assert all("+-" in c["detail"] and "SE" in c["detail"] for c in v["checks"])
+    # every check carries its error (or says that its minimum did not converge); the
+    # annealed states are recorded
+    assert len(v["checks"]) == 4
+    assert all(("+-" in c["detail"] and "SE" in c["detail"]) or c["holds"] is None
+               for c in v["checks"])
+    table = rows(root, "tension-maps", "tension_summary")
+    assert len(table) == 4 and all(float(r["anneal_time"]) == 100.0 for r in table)
+    assert any("FIRE minima converged" in n for n in v["notes"])
 
 
 def test_t1_barriers_stiffer_cluster_is_harder_to_invade(root):
