@@ -57,11 +57,17 @@ save_snapshot(t, {str(tmp_path / "snap.png")!r})
 save_sweep_plot([{{"model.s0": s, "n_done": 1, "d_eff.mean": s, "d_eff.sem": 0.1}}
                  for s in (3.7, 3.9)], {str(tmp_path / "sweep.png")!r})
 fig, axes = plt_figure(2, 1)
+from types import SimpleNamespace
+from vertexmix.movie import frame_size, render_frames
+movie = SimpleNamespace(times=[0.0], steps=[0], box=t.box, tissue=lambda i: t)
+frame, = render_frames(movie, range(1), "type", None, frame_size(t.box, 320))
 open_after_saving = len(plt.get_fignums())
 plot_tissue(t)
-print(matplotlib.get_backend(), open_after_saving, len(plt.get_fignums()))
+print(matplotlib.get_backend(), open_after_saving, len(plt.get_fignums()), frame.shape)
 """)
-    assert out == "svg 0 1"  # svg kept; saving opened no pyplot figure; plot_tissue did
+    # svg kept; saving and the movie frame opened no pyplot figure; plot_tissue did; the
+    # movie frame is rendered (by Agg) under the svg backend too
+    assert out == "svg 0 1 (288, 320, 3)"
     for name in ("snap.png", "sweep.png"):
         assert (tmp_path / name).read_bytes()[:4] == b"\x89PNG"
 
