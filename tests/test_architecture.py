@@ -1,0 +1,124 @@
+"""The layering of docs/architecture.md holds: every vertexmix module belongs to a layer and
+imports (at module level or inside a function alike) only from its own layer or the ones
+below; nothing in the library imports the command line; only the GPU entry points import
+vertexmix.gpu. Imports are read with ast, nothing is imported."""
+
+import ast
+from pathlib import Path
+
+import pytest
+
+PACKAGE = Path(__file__).resolve().parents[1] / "vertexmix"
+
+# lowest first; the names are vertexmix's top-level modules and subpackages (docs/architecture.md)
+LAYERS = {
+    "base": {"errors", "atomic", "claim", "validate", "numba_cache", "triggers"},
+    "engine": {"tissue", "geometry", "topology", "energy", "model", "dynamics", "simulation",
+               "build", "voronoi"},
+    "files": {"io", "config"},
+    "plotting": {"plot", "plot_analysis", "plot_sweep", "plot_timeseries"},
+    "science": {"analysis", "experiment", "export", "movie", "minimize", "anneal", "barriers",
+                "tension", "landscape"},
+    "orchestration": {"runner", "sweep", "studies", "benchmark", "gpu"},
+    "interface": {"commands", "cli"},
+}
+ORDER = list(LAYERS)
+LAYER_OF = {name: layer for layer, names in LAYERS.items() for name in names}
+ROOT = "(vertexmix)"  # the package itself: `import vertexmix as vm`, `from .. import __version__`
+GPU_ENTRY_POINTS = {"vertexmix.benchmark", "vertexmix.sweep.execute"}
+
+
+def _module_name(path: Path) -> str:
+    parts = list(path.relative_to(PACKAGE.parent).with_suffix("").parts)
+    if parts[-1] == "__init__":
+        parts.pop()
+    return ".".join(parts)
+
+
+def _imports(path: Path) -> list[tuple[str, int]]:
+    """The vertexmix modules ``path`` imports (absolute dotted names) with their lines; for
+    ``from X import name`` both ``X`` and ``X.name`` (the name may be a submodule)."""
+    name = _module_name(path)
+    package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+    out = []
+    for node in ast.walk(ast.parse(path.read_text(), str(path))):
+        if isinstance(node, ast.Import):
+            out += [(a.name, node.lineno) for a in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.split(".")[: len(package.split(".")) - node.level + 1]
+                mod = ".".join(base + ([node.module] if node.module else []))
+            else:
+                mod = node.module or ""
+            out.append((mod, node.lineno))
+            out += [(f"{mod}.{a.name}", node.lineno) for a in node.names]
+    return [(m, line) for m, line in out if m == "vertexmix" or m.startswith("vertexmix.")]
+
+
+def _top(dotted: str) -> str:
+    parts = dotted.split(".")
+    return ROOT if len(parts) == 1 or parts[1] == "__version__" else parts[1]
+
+
+MODULES = {_module_name(p): p for p in sorted(PACKAGE.rglob("*.py"))}
+GRAPH = {m: _imports(p) for m, p in MODULES.items()}
+
+
+def test_the_parser_sees_imports():
+    """The graph is not vacuous: known imports, module level and inside functions."""
+    targets = {m: {t for t, _ in imports} for m, imports in GRAPH.items()}
+    assert "vertexmix.dynamics" in targets["vertexmix.simulation"]
+    assert "vertexmix.topology" in targets["vertexmix.tissue"]  # inside a method
+    assert "vertexmix.gpu" in targets["vertexmix.benchmark"]  # inside a function
+    assert "vertexmix.analysis.mixing" in targets["vertexmix.analysis.trajectory"]
+
+
+def test_every_module_is_in_a_layer():
+    unplaced = sorted({_top(m) for m in MODULES if m != "vertexmix"} - set(LAYER_OF))
+    assert not unplaced, (f"not in any layer: {unplaced}; place them in LAYERS here and in "
+                          "the picture of docs/architecture.md")
+
+
+def _violations(source_layers, allowed) -> list[str]:
+    bad = []
+    for m, imports in GRAPH.items():
+        top = _top(m)
+        if top == ROOT or LAYER_OF.get(top) not in source_layers:
+            continue
+        for target, line in imports:
+            t = _top(target)
+            if t != top and not allowed(LAYER_OF.get(top), t):
+                bad.append(f"{m}:{line} ({LAYER_OF[top]}) imports vertexmix.{t} "
+                           f"({LAYER_OF.get(t, 'the package root')})")
+    return sorted(set(bad))
+
+
+def _downward(layer: str, target: str) -> bool:
+    if target == ROOT:  # the package root pulls in the engine and minimize
+        return ORDER.index(layer) >= ORDER.index("files")
+    return target in LAYER_OF and ORDER.index(LAYER_OF[target]) <= ORDER.index(layer)
+
+
+@pytest.mark.parametrize("layer", ORDER)
+def test_imports_point_down_the_layers(layer):
+    bad = _violations({layer}, _downward)
+    assert not bad, "imports against the layering:\n" + "\n".join(bad)
+
+
+def test_engine_never_imports_analysis_studies_plotting_or_the_command_line():
+    above = {"analysis", "studies", "commands", "cli", "plot", "plot_analysis", "plot_sweep",
+             "plot_timeseries", "experiment", "io", "sweep", "runner", "gpu"}
+    bad = _violations({"base", "engine"}, lambda _layer, t: t not in above and t != ROOT)
+    assert not bad, "\n".join(bad)
+
+
+def test_the_library_never_imports_the_command_line():
+    bad = _violations(set(ORDER) - {"interface"}, lambda _layer, t: t not in {"commands", "cli"})
+    assert not bad, "\n".join(bad)
+
+
+def test_only_the_gpu_entry_points_import_vertexmix_gpu():
+    bad = sorted(f"{m}:{line} imports {t}" for m, imports in GRAPH.items()
+                 if _top(m) != "gpu" and m not in GPU_ENTRY_POINTS
+                 for t, line in imports if _top(t) == "gpu")
+    assert not bad, "\n".join(bad)
