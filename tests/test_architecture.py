@@ -122,3 +122,9 @@ def test_only_the_gpu_entry_points_import_vertexmix_gpu():
                  if _top(m) != "gpu" and m not in GPU_ENTRY_POINTS
                  for t, line in imports if _top(t) == "gpu")
     assert not bad, "\n".join(bad)
+    for m in GPU_ENTRY_POINTS:  # and only inside functions: numba-cuda is needed only there
+        top_level = [n for n in ast.parse(MODULES[m].read_text()).body
+                     if isinstance(n, (ast.Import, ast.ImportFrom))]
+        names = [a.name for n in top_level for a in n.names] + [
+            getattr(n, "module", None) or "" for n in top_level]
+        assert not [n for n in names if "gpu" in n.split(".")], f"{m} imports gpu at load"
