@@ -176,3 +176,40 @@ def test_a_writer_without_a_simulation_refuses_series_and_existing_files(tmp_pat
         TrajectoryWriter(tmp_path / "run.h5", 10)
     with pytest.raises(ConfigError, match="mode"):
         TrajectoryWriter(tmp_path / "run.h5", 10, mode="x")
+
+
+class Blocks:
+    """An integrator of its own (the Integrator protocol) that runs Brownian dynamics and
+    counts the blocks the simulation asks it for."""
+
+    def __init__(self, inner):
+        self.inner, self.dt, self.blocks = inner, inner.dt, []
+
+    def as_dict(self):
+        return self.inner.as_dict()
+
+    def workspace(self, tissue):
+        return self.inner.workspace(tissue)
+
+    def advance(self, tissue, inputs, n_steps, step, rng, workspace):
+        self.blocks.append((step, n_steps))
+        return self.inner.advance(tissue, inputs, n_steps, step, rng, workspace)
+
+    def instability_cause(self, model):
+        return "blocks: " + self.inner.instability_cause(model)
+
+
+def test_an_integrator_plugs_in_through_the_protocol():
+    plain = vm.Simulation(mixture(), MODEL, HOT, seed=7)
+    plain.run(60)
+    own = Blocks(HOT)
+    sim = vm.Simulation(mixture(), MODEL, own, seed=7)
+    sim.operations.append(Recorder(Periodic(25), []))
+    sim.run(60)
+    assert own.blocks == [(0, 0), (0, 25), (25, 25), (50, 10)]
+    assert np.array_equal(sim.tissue.positions, plain.tissue.positions)
+    assert sim.time == pytest.approx(60 * HOT.dt) and sim.t1_count == plain.t1_count
+    stiff = vm.Simulation(mixture(), vm.VertexModel(ka=200.0), Blocks(vm.Brownian(dt=0.05)),
+                          seed=1)
+    with pytest.raises(vm.SimulationError, match="blocks: Likely cause: dt is too large"):
+        stiff.run(200)

@@ -49,8 +49,8 @@ def measure(n_cells: int, steps: int | None = None, *, seed: int = 1, repeats: i
         cpu = min(cpu, time.process_time() - c0)
     rate = steps / cpu
     arrays = [sim.tissue.positions, sim.tissue.cell_vertices, sim.tissue.cell_nverts,
-              sim.tissue.vertex_cells, sim.tissue.cell_types, sim._forces, sim._candidates,
-              sim._stamps, sim._inputs.cell_a0, sim._inputs.cell_p0]
+              sim.tissue.vertex_cells, sim.tissue.cell_types, *sim._workspace,
+              sim._inputs.cell_a0, sim._inputs.cell_p0]
     return {
         "n_cells": n_cells,
         "steps": steps,

@@ -26,10 +26,11 @@ from dataclasses import dataclass
 import numba as nb
 import numpy as np
 
-from .energy import accumulate_forces, add_cell_forces
+from .energy import EnergyKernelInputs, accumulate_forces, add_cell_forces
 from .errors import ConfigError
 from .geometry import wrap
-from .model import _number
+from .model import VertexModel, _number
+from .tissue import Tissue
 from .topology import T1_NEW_LENGTH_FACTOR, shortest_first, t1_cells, t1_execute
 
 
@@ -57,6 +58,56 @@ class Brownian:
 
     def as_dict(self) -> dict:
         return {"dt": self.dt, "temperature": self.temperature, "mu": self.mu, "l_c": self.l_c}
+
+    # ---------------------------------------- the Integrator protocol of vertexmix.simulation
+    def workspace(self, tissue: Tissue) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Scratch arrays the kernel reuses between blocks: forces, the short-edge list
+        and the T1 stamps of the cells."""
+        n_edges = 3 * tissue.n_vertices // 2 + 1
+        return (np.zeros_like(tissue.positions), np.empty(n_edges, dtype=np.int64),
+                np.full(tissue.n_cells, -1, dtype=np.int64))
+
+    def advance(self, tissue: Tissue, inputs: EnergyKernelInputs, n_steps: int, step: int,
+                rng: np.random.Generator, workspace: tuple) -> tuple[int, int, int]:
+        """Run :func:`brownian_steps` on ``tissue`` in place from step ``step``; returns
+        ``(steps_done, t1_done, bad_cell)``."""
+        t, p = tissue, inputs
+        done, t1, bad = brownian_steps(
+            t.positions, t.cell_vertices, t.cell_nverts, t.vertex_cells, t.cell_types,
+            p.cell_a0, p.cell_p0, p.ka, p.kp, p.gamma, t.box, self.dt, self.mu,
+            self.temperature, self.l_c, int(n_steps), step, rng, *workspace,
+        )
+        return int(done), int(t1), int(bad)
+
+    def instability_cause(self, model: VertexModel) -> str:
+        """One sentence naming the parameter that most likely made a run unstable, with the
+        values of dt, T, Ka, Kp, mu and l_c. Two ways fail:
+
+        * a stiff step: ``mu max(Ka, Kp) dt`` above :data:`STIFF_LIMIT` (overshoot);
+        * a noisy step: the thermal displacement ``sqrt(2 mu T dt)`` per step is not small
+          against the T1 length ``l_c`` (an edge crosses zero between two T1 checks and
+          inverts a cell), or ``l_c`` is so long (> 0.3, half an edge of a unit hexagon)
+          that T1s make cells too small to stay convex.
+        """
+        stiff = self.mu * max(model.ka, model.kp) * self.dt / STIFF_LIMIT
+        kick = math.sqrt(2.0 * self.mu * self.temperature * self.dt)
+        noisy = kick / max(self.l_c, 1e-12) / 0.5
+        long_lc = self.l_c / 0.3
+        values = (f"(dt = {self.dt:g}, T = {self.temperature:g}, Ka = {model.ka:g}, "
+                  f"Kp = {model.kp:g}, mu = {self.mu:g}, l_c = {self.l_c:g})")
+        if stiff >= max(noisy, long_lc):
+            return (f"Likely cause: dt is too large for the stiffness {values}: mu max(Ka, Kp)"
+                    f" dt = {stiff * STIFF_LIMIT:.3g} should stay below {STIFF_LIMIT}; "
+                    f"lower dt.")
+        if noisy >= long_lc:
+            return (f"Likely cause: the thermal step sqrt(2 mu T dt) = {kick:.3g} is not "
+                    f"small against the T1 length l_c {values}; lower T or dt, or raise l_c.")
+        return f"Likely cause: l_c is too long {values}; lower l_c (0.04 is the default)."
+
+
+STIFF_LIMIT = 0.2
+"""Explicit Euler on the area term is stable for ``mu Ka dt`` below about 0.2 (with
+Ka = 100 it fails above dt of about 0.002)."""
 
 
 @nb.njit(cache=True)

@@ -5,14 +5,13 @@ The loop is described in :meth:`Simulation.run`.
 
 from __future__ import annotations
 
-import math
 import sys
 import time
 from typing import Protocol
 
 import numpy as np
 
-from .dynamics import Brownian, brownian_steps, check_steps
+from .dynamics import Brownian, check_steps
 from .energy import EnergyKernelInputs, energy_and_forces
 from .errors import ConfigError, SimulationError
 from .geometry import shape_indices
@@ -42,6 +41,33 @@ def _trigger(op) -> Periodic:
     return as_trigger(trigger)
 
 
+class Integrator(Protocol):
+    """What a :class:`Simulation` needs of an integrator (:class:`Brownian` is one; a new
+    dynamics, e.g. active cells or a GPU backend, plugs in by giving the same):
+
+    * ``dt``: the time step (units of tau), so that ``time = step * dt``;
+    * ``as_dict()``: its parameters, stored in trajectories and checkpoints;
+    * ``workspace(tissue)``: scratch arrays, made once per simulation;
+    * ``advance(tissue, inputs, n_steps, step, rng, workspace)``: move ``tissue`` in place
+      by up to ``n_steps`` steps from step ``step`` with the model arrays ``inputs``
+      (:class:`~vertexmix.energy.EnergyKernelInputs`) and the random stream ``rng``;
+      returns ``(steps_done, t1_done, bad_cell)``, ``bad_cell >= 0`` naming an inverted
+      cell (the state is then to be discarded);
+    * ``instability_cause(model)``: one sentence for the error of an unstable run.
+    """
+
+    dt: float
+
+    def as_dict(self) -> dict: ...
+
+    def workspace(self, tissue: Tissue) -> tuple: ...
+
+    def advance(self, tissue: Tissue, inputs: EnergyKernelInputs, n_steps: int, step: int,
+                rng: np.random.Generator, workspace: tuple) -> tuple[int, int, int]: ...
+
+    def instability_cause(self, model: VertexModel) -> str: ...
+
+
 class Simulation:
     """Holds the state of one run: a tissue, a model, an integrator, a random stream and
     operations. ``seed`` fixes the random stream; ``rng`` may instead be given directly
@@ -56,7 +82,7 @@ class Simulation:
     ``step``, ``t1_count``, ``rng`` and the list ``operations`` may be changed.
     """
 
-    def __init__(self, tissue: Tissue, model: VertexModel, integrator: Brownian | None = None,
+    def __init__(self, tissue: Tissue, model: VertexModel, integrator: Integrator | None = None,
                  seed: int | None = None, rng: np.random.Generator | None = None,
                  step: int = 0, t1_count: int = 0, operations: list | None = None, *,
                  adopt: bool = False) -> None:
@@ -73,10 +99,7 @@ class Simulation:
         self.t1_count = int(t1_count)
         self.operations: list[Operation] = [] if operations is None else list(operations)
         self._inputs = EnergyKernelInputs(self._tissue, model)
-        self._forces = np.zeros_like(self._tissue.positions)
-        n_edges = 3 * self._tissue.n_vertices // 2 + 1
-        self._candidates = np.empty(n_edges, dtype=np.int64)
-        self._stamps = np.full(self._tissue.n_cells, -1, dtype=np.int64)
+        self._workspace = self._integrator.workspace(self._tissue)
         self.steps_per_second = float("nan")
         # zero steps: compiles (or loads) the kernel outside any timing, and checks that
         # the initial state has no inverted cell
@@ -101,7 +124,7 @@ class Simulation:
         _fixed("model")
 
     @property
-    def integrator(self) -> Brownian:
+    def integrator(self) -> Integrator:
         """The integrator parameters the kernel uses (fixed at construction)."""
         return self._integrator
 
@@ -131,19 +154,15 @@ class Simulation:
 
     def advance(self, n_steps: int) -> None:
         """Run the kernel for ``n_steps`` steps, with no operations."""
-        t, p, g = self.tissue, self._inputs, self.integrator
-        done, t1, bad = brownian_steps(
-            t.positions, t.cell_vertices, t.cell_nverts, t.vertex_cells, t.cell_types,
-            p.cell_a0, p.cell_p0, p.ka, p.kp, p.gamma, t.box, g.dt, g.mu, g.temperature,
-            g.l_c, int(n_steps), self.step, self.rng, self._forces, self._candidates,
-            self._stamps,
-        )
-        self.step += int(done)
-        self.t1_count += int(t1)
+        g = self._integrator
+        done, t1, bad = g.advance(self._tissue, self._inputs, n_steps, self.step, self.rng,
+                                  self._workspace)
+        self.step += done
+        self.t1_count += t1
         if bad >= 0:
             raise SimulationError(f"after step {self.step}: cell {bad} inverted or its area "
                                   f"became NaN; the run is numerically unstable. "
-                                  f"{instability_cause(self.model, g)}")
+                                  f"{g.instability_cause(self._model)}")
 
     def run(self, steps: int, *, progress: bool = False) -> None:
         """Advance ``steps`` steps, calling the operations on their triggers.
@@ -202,34 +221,9 @@ class Simulation:
         }
 
 
-STIFF_LIMIT = 0.2
-"""Explicit Euler on the area term is stable for ``mu Ka dt`` below about 0.2 (with
-Ka = 100 it fails above dt of about 0.002)."""
-
-
 def instability_cause(model: VertexModel, g: Brownian) -> str:
-    """One sentence naming the parameter that most likely made a run unstable, with the
-    values of dt, T, Ka, Kp, mu and l_c. Two ways fail:
-
-    * a stiff step: ``mu max(Ka, Kp) dt`` above :data:`STIFF_LIMIT` (overshoot);
-    * a noisy step: the thermal displacement ``sqrt(2 mu T dt)`` per step is not small
-      against the T1 length ``l_c`` (an edge crosses zero between two T1 checks and
-      inverts a cell), or ``l_c`` is so long (> 0.3, half an edge of a unit hexagon) that
-      T1s make cells too small to stay convex.
-    """
-    stiff = g.mu * max(model.ka, model.kp) * g.dt / STIFF_LIMIT
-    kick = math.sqrt(2.0 * g.mu * g.temperature * g.dt)
-    noisy = kick / max(g.l_c, 1e-12) / 0.5
-    long_lc = g.l_c / 0.3
-    values = (f"(dt = {g.dt:g}, T = {g.temperature:g}, Ka = {model.ka:g}, Kp = {model.kp:g},"
-              f" mu = {g.mu:g}, l_c = {g.l_c:g})")
-    if stiff >= max(noisy, long_lc):
-        return (f"Likely cause: dt is too large for the stiffness {values}: mu max(Ka, Kp) dt"
-                f" = {stiff * STIFF_LIMIT:.3g} should stay below {STIFF_LIMIT}; lower dt.")
-    if noisy >= long_lc:
-        return (f"Likely cause: the thermal step sqrt(2 mu T dt) = {kick:.3g} is not small "
-                f"against the T1 length l_c {values}; lower T or dt, or raise l_c.")
-    return f"Likely cause: l_c is too long {values}; lower l_c (0.04 is the default)."
+    """:meth:`Brownian.instability_cause` of ``g`` (one sentence naming the likely cause)."""
+    return g.instability_cause(model)
 
 
 def _fixed(name: str) -> None:
