@@ -204,6 +204,20 @@ def _hold(held, held_len, hstate, h, i, j, length, positions, box):
     hstate[h, 5] = 0.0
 
 
+@nb.njit(cache=True, inline="always")
+def _place_held(positions, held, held_len, hstate, n_held, box):
+    """Put the vertices of every held edge at ``m -+ (l/2) (cos theta, sin theta)``."""
+    for h in range(n_held):
+        i, j = held[h, 0], held[h, 1]
+        half_l = 0.5 * held_len[h]
+        cx = math.cos(hstate[h, 2])
+        cy = math.sin(hstate[h, 2])
+        positions[i, 0] = wrap(hstate[h, 0] - half_l * cx, box[0])
+        positions[i, 1] = wrap(hstate[h, 1] - half_l * cy, box[1])
+        positions[j, 0] = wrap(hstate[h, 0] + half_l * cx, box[0])
+        positions[j, 1] = wrap(hstate[h, 1] + half_l * cy, box[1])
+
+
 @nb.njit(cache=True)
 def _fire_t1s(candidates, n_short, positions, cell_vertices, cell_nverts, vertex_cells, box,
               new_length, stamps, step, held, held_len, hstate, n_held, history, n_hist):
@@ -268,15 +282,7 @@ def fire_kernel(
     e_half = np.inf  # energy at step max_steps // 2
     stalled = False
     while True:
-        for h in range(n_held):  # place the held pairs from (m, theta)
-            i, j = held[h, 0], held[h, 1]
-            half_l = 0.5 * held_len[h]
-            cx = math.cos(hstate[h, 2])
-            cy = math.sin(hstate[h, 2])
-            positions[i, 0] = wrap(hstate[h, 0] - half_l * cx, box[0])
-            positions[i, 1] = wrap(hstate[h, 1] - half_l * cy, box[1])
-            positions[j, 0] = wrap(hstate[h, 0] + half_l * cx, box[0])
-            positions[j, 1] = wrap(hstate[h, 1] + half_l * cy, box[1])
+        _place_held(positions, held, held_len, hstate, n_held, box)
         energy, n_short, bad = accumulate_forces(
             positions, cell_vertices, cell_nverts, vertex_cells, cell_types, cell_a0, cell_p0,
             ka, kp, gamma, box, forces, l_c, candidates,
@@ -290,15 +296,7 @@ def fire_kernel(
                 new_length, stamps, step, held, held_len, hstate, n_held, history, n_hist)
             if done > 0 or n_held > before:
                 t1_done += done
-                for h in range(n_held):  # a new four-fold vertex moved its pair
-                    i, j = held[h, 0], held[h, 1]
-                    half_l = 0.5 * held_len[h]
-                    cx = math.cos(hstate[h, 2])
-                    cy = math.sin(hstate[h, 2])
-                    positions[i, 0] = wrap(hstate[h, 0] - half_l * cx, box[0])
-                    positions[i, 1] = wrap(hstate[h, 1] - half_l * cy, box[1])
-                    positions[j, 0] = wrap(hstate[h, 0] + half_l * cx, box[0])
-                    positions[j, 1] = wrap(hstate[h, 1] + half_l * cy, box[1])
+                _place_held(positions, held, held_len, hstate, n_held, box)  # new four-folds
                 energy, n_short, bad = accumulate_forces(
                     positions, cell_vertices, cell_nverts, vertex_cells, cell_types, cell_a0,
                     cell_p0, ka, kp, gamma, box, forces, 0.0, candidates,
