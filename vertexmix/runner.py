@@ -181,7 +181,7 @@ def _start(cfg: dict, out: Path, sim: Simulation, clear=()) -> TrajectoryWriter:
 
 def _fresh(cfg: dict) -> Simulation:
     tissue, model, integrator, noise_seed = cfgmod.build(cfg)
-    return Simulation(tissue, model, integrator, seed=noise_seed)
+    return Simulation(tissue, model, integrator, seed=noise_seed, adopt=True)
 
 
 def run_folder(cfg: dict | None, out: str | Path, *, resume: bool = False,

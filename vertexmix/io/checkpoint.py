@@ -74,7 +74,7 @@ def read_checkpoint(path) -> tuple[Simulation, dict]:
         raise TrajectoryError(f"{path}: incomplete or damaged checkpoint "
                               f"({type(exc).__name__}: {exc})") from None
     sim = Simulation(tissue, model, integrator, rng=np.random.Generator(bit_gen), step=step,
-                     t1_count=t1_count)
+                     t1_count=t1_count, adopt=True)  # a tissue of its own: no copy
     return sim, config
 
 
