@@ -59,6 +59,11 @@ class _Compute:
         raise NotImplementedError
 
 
+def _of_result(attr: str, doc: str) -> property:
+    """A read-only property: ``attr`` of the object's result record (``self.result``)."""
+    return property(lambda self: getattr(self.result, attr), doc=doc)
+
+
 def _axes(ax):
     if ax is None:
         import matplotlib.pyplot as plt
@@ -150,35 +155,14 @@ class Clusters(_Compute):
         """The underlying :class:`vertexmix.analysis.mixing.Clusters` record."""
         return self._need()
 
-    @property
-    def labels(self) -> np.ndarray:
-        """Cluster id of every cell (N,)."""
-        return self._need().labels
-
-    @property
-    def cluster_types(self) -> np.ndarray:
-        """Cell type of every cluster, indexed by cluster id."""
-        return self._need().types
-
-    @property
-    def sizes(self) -> np.ndarray:
-        """Number of cells of every cluster."""
-        return self._need().sizes
-
-    @property
-    def radius(self) -> np.ndarray:
-        """Equivalent-disc radius ``sqrt(2) R_g`` of every cluster (NaN if it wraps)."""
-        return self._need().radius
-
-    @property
-    def radius_gyration(self) -> np.ndarray:
-        """Radius of gyration ``R_g`` of every cluster (NaN if it wraps)."""
-        return self._need().radius_gyration
-
-    @property
-    def percolating(self) -> np.ndarray:
-        """Whether each cluster wraps around the periodic box."""
-        return self._need().percolating
+    labels = _of_result("labels", "Cluster id of every cell (N,).")
+    cluster_types = _of_result("types", "Cell type of every cluster, indexed by cluster id.")
+    sizes = _of_result("sizes", "Number of cells of every cluster.")
+    radius = _of_result("radius", "Equivalent-disc radius ``sqrt(2) R_g`` of every cluster "
+                        "(NaN if it wraps).")
+    radius_gyration = _of_result("radius_gyration", "Radius of gyration ``R_g`` of every "
+                                 "cluster (NaN if it wraps).")
+    percolating = _of_result("percolating", "Whether each cluster wraps around the box.")
 
     def _per_type(self, get) -> dict[int, float]:
         res = self._need()
@@ -263,25 +247,10 @@ class PairCorrelation(_Compute):
         """The underlying :class:`vertexmix.analysis.structure.PairCorrelation` record."""
         return self._need()
 
-    @property
-    def r(self) -> np.ndarray:
-        """Bin centres."""
-        return self._need().r
-
-    @property
-    def g(self) -> dict:
-        """``g[(a, b)]`` for ``a <= b`` and ``g["all"]``, one value per bin."""
-        return self._need().g
-
-    @property
-    def g_err(self) -> dict:
-        """Poisson standard error of every ``g`` bin."""
-        return self._need().g_err
-
-    @property
-    def n_frames(self) -> int:
-        """Number of frames accumulated."""
-        return self._need().n_frames
+    r = _of_result("r", "Bin centres.")
+    g = _of_result("g", "``g[(a, b)]`` for ``a <= b`` and ``g['all']``, one value per bin.")
+    g_err = _of_result("g_err", "Poisson standard error of every ``g`` bin.")
+    n_frames = _of_result("n_frames", "Number of frames accumulated.")
 
     def decay_length(self, pair=(1, 1)) -> float:
         """Decay length ``xi`` of the envelope of ``|g_pair - 1|``
@@ -343,20 +312,10 @@ class MSD(_Compute):
         """The underlying :class:`vertexmix.analysis.transport.MSD` record."""
         return self._need()["msd"]
 
-    @property
-    def lag_times(self) -> np.ndarray:
-        """Lag times (lag 0 first), in tau."""
-        return self.result.t
-
-    @property
-    def msd(self) -> np.ndarray:
-        """MSD over all cells at every lag, in <A0>."""
-        return self.result.msd
-
-    @property
-    def msd_by_type(self) -> dict[int, np.ndarray]:
-        """MSD over the cells of each type (drift still that of all cells)."""
-        return self.result.by_type
+    lag_times = _of_result("t", "Lag times (lag 0 first), in tau.")
+    msd = _of_result("msd", "MSD over all cells at every lag, in <A0>.")
+    msd_by_type = _of_result("by_type", "MSD over the cells of each type (drift still "
+                             "that of all cells).")
 
     @property
     def fit(self) -> transport.DiffusionFit:
