@@ -35,11 +35,11 @@ from .minimize import FIRE, minimize  # noqa: E402
 from .model import VertexModel  # noqa: E402
 from .simulation import Simulation  # noqa: E402
 from .tissue import Tissue  # noqa: E402
+from .triggers import Periodic  # noqa: E402
 
 __all__ = [
-    "FIRE", "minimize", "Brownian", "ConfigError", "Simulation", "SimulationError", "Tissue",
-    "TopologyError",
-    "TrajectoryError", "VertexModel", "VertexmixError", "assign_types", "cell_areas_perimeters",
-    "cell_centroids", "energy", "energy_and_forces", "hexagonal_tissue", "random_tissue",
-    "shape_indices",
+    "assign_types", "Brownian", "cell_areas_perimeters", "cell_centroids", "ConfigError",
+    "energy", "energy_and_forces", "FIRE", "hexagonal_tissue", "minimize", "Periodic",
+    "random_tissue", "shape_indices", "Simulation", "SimulationError", "Tissue",
+    "TopologyError", "TrajectoryError", "VertexmixError", "VertexModel",
 ]
