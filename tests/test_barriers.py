@@ -7,8 +7,8 @@ from vertexmix import barriers as B
 from vertexmix.anneal import Anneal
 from vertexmix.build import assign_types, random_tissue
 from vertexmix.errors import ConfigError, SimulationError
-from vertexmix.geometry import regular_polygon_shape_index
-from vertexmix.minimize import ZERO_LENGTH, edge_length
+from vertexmix.geometry import edge_length, regular_polygon_shape_index
+from vertexmix.minimize import ZERO_LENGTH
 from vertexmix.model import VertexModel
 
 

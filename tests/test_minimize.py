@@ -6,11 +6,15 @@ import pytest
 from vertexmix.anneal import Anneal, anneal
 from vertexmix.build import assign_types, hexagonal_tissue, random_tissue
 from vertexmix.errors import ConfigError, SimulationError
-from vertexmix.geometry import cell_areas_perimeters, regular_polygon_shape_index, shape_indices
+from vertexmix.geometry import (
+    cell_areas_perimeters,
+    edge_length,
+    regular_polygon_shape_index,
+    shape_indices,
+)
 from vertexmix.minimize import (
     FIRE,
     ZERO_LENGTH,
-    edge_length,
     force_floor,
     max_force,
     minimize,

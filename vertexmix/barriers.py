@@ -28,7 +28,8 @@ import numpy as np
 
 from .anneal import TABLE_ANNEAL, Anneal
 from .errors import ConfigError
-from .minimize import FIRE, ZERO_LENGTH, edge_length, minimize
+from .geometry import edge_cells, edge_length
+from .minimize import FIRE, ZERO_LENGTH, minimize
 from .model import VertexModel
 from .tissue import MAX_SIDES, Tissue
 
@@ -76,17 +77,14 @@ class EdgeTable:
 
 def edge_table(tissue: Tissue) -> EdgeTable:
     """Classify every edge of ``tissue`` by the types of its four cells (module doc)."""
-    e = tissue.edges()
-    vc = tissue.vertex_cells
-    ci, cj = vc[e[:, 0]], vc[e[:, 1]]
-    shared = (ci[:, :, None] == cj[:, None, :]) & (ci[:, :, None] >= 0)
-    in_i = shared.any(axis=2)  # which cells of vertex i are on the edge
-    in_j = shared.any(axis=1)
-    ok = (in_i.sum(axis=1) == 2) & (in_j.sum(axis=1) == 2)
+    e, pair = edge_cells(tissue)
+    ci, cj = tissue.vertex_cells[e[:, 0]], tissue.vertex_cells[e[:, 1]]
+    ok = np.all(pair >= 0, axis=1)  # two cells share the edge
     rows = np.arange(e.shape[0])
-    pair = np.sort(np.where(in_i, ci, np.iinfo(np.int32).max), axis=1)[:, :2]
-    cells = np.column_stack([pair, ci[rows, np.argmin(in_i, axis=1)],
-                             cj[rows, np.argmin(in_j, axis=1)]]).astype(np.int64)
+    off_i = (ci != pair[:, :1]) & (ci != pair[:, 1:])  # the third cell at each end
+    off_j = (cj != pair[:, :1]) & (cj != pair[:, 1:])
+    cells = np.column_stack([pair, ci[rows, np.argmax(off_i, axis=1)],
+                             cj[rows, np.argmax(off_j, axis=1)]]).astype(np.int64)
     cells[~ok] = -1
     valid = ok & np.all(cells >= 0, axis=1)
     distinct = valid.copy()

@@ -18,20 +18,7 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-from .geometry import unwrap_cell
-
-
-@nb.njit(cache=True, inline="always")
-def other_cell(vertex_cells, i, j, c):
-    """The cell other than ``c`` that contains both vertices ``i`` and ``j`` (-1 if none)."""
-    for a in range(3):
-        ca = vertex_cells[i, a]
-        if ca == c or ca < 0:
-            continue
-        for b in range(3):
-            if vertex_cells[j, b] == ca:
-                return ca
-    return -1
+from .geometry import other_cell, unwrap_cell
 
 
 @nb.njit(cache=True)

@@ -1,4 +1,6 @@
-"""Geometry of cells in a periodic box: minimum-image edges, areas, perimeters, centroids.
+"""Geometry of cells in a periodic box: minimum-image edges, areas, perimeters, centroids,
+and the topology queries on the mesh arrays (the other cell of an edge, the third cell at a
+vertex, the cells on each side of every edge), each written once here.
 
 All lengths are in units of sqrt(<A0>) (the mean preferred cell size is 1). A cell's
 vertices are unwrapped relative to its first vertex by chaining minimum-image edge
@@ -20,6 +22,58 @@ def min_image(d: float, length: float) -> float:
     if d < -half:
         return d + length
     return d
+
+
+def min_image_vectors(d: np.ndarray, box: np.ndarray) -> np.ndarray:
+    """Minimum-image separations ``d - L round(d / L)`` of an (M, 2) array (vectorised)."""
+    return d - box * np.round(d / box)
+
+
+@nb.njit(cache=True, inline="always")
+def edge_vector(positions, i, j, box):
+    """Minimum-image vector ``(dx, dy)`` from vertex ``i`` to vertex ``j``."""
+    return (min_image(positions[j, 0] - positions[i, 0], box[0]),
+            min_image(positions[j, 1] - positions[i, 1], box[1]))
+
+
+def edge_length(tissue, i: int, j: int) -> float:
+    """Minimum-image distance between vertices ``i`` and ``j``."""
+    d = min_image_vectors(tissue.positions[j] - tissue.positions[i], tissue.box)
+    return float(np.hypot(d[0], d[1]))
+
+
+@nb.njit(cache=True, inline="always")
+def other_cell(vertex_cells, i, j, c):
+    """The cell other than ``c`` that contains both vertices ``i`` and ``j`` (-1 if none)."""
+    for a in range(3):
+        ca = vertex_cells[i, a]
+        if ca == c or ca < 0:
+            continue
+        for b in range(3):
+            if vertex_cells[j, b] == ca:
+                return ca
+    return -1
+
+
+@nb.njit(cache=True, inline="always")
+def third_cell(vertex_cells, v, c1, c2):
+    """The cell at vertex ``v`` other than ``c1`` and ``c2`` (-1 if none)."""
+    for a in range(3):
+        x = vertex_cells[v, a]
+        if x != c1 and x != c2:
+            return x
+    return -1
+
+
+def edge_cells(tissue) -> tuple[np.ndarray, np.ndarray]:
+    """Unique edges (Ne, 2) and the cells on each side (Ne, 2, ascending), -1 where there
+    is none (a free boundary)."""
+    e = tissue.edges()
+    ci, cj = tissue.vertex_cells[e[:, 0]], tissue.vertex_cells[e[:, 1]]
+    shared = (ci[:, :, None] == cj[:, None, :]) & (ci[:, :, None] >= 0)
+    on_edge = shared.any(axis=2)
+    cells = np.sort(np.where(on_edge, ci, -1), axis=1)[:, 1:]  # the two largest (or -1)
+    return e, cells
 
 
 @nb.njit(cache=True, inline="always")

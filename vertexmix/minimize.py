@@ -56,7 +56,7 @@ import numpy as np
 
 from .energy import EnergyKernelInputs, accumulate_forces
 from .errors import ConfigError, SimulationError
-from .geometry import min_image, wrap
+from .geometry import edge_vector, wrap
 from .model import _number
 from .tissue import Tissue
 from .topology import T1_NEW_LENGTH_FACTOR, t1_cells, t1_execute
@@ -194,8 +194,7 @@ def _hold(held, held_len, hstate, h, i, j, length, positions, box):
     held[h, 0] = i
     held[h, 1] = j
     held_len[h] = length
-    dx = min_image(positions[j, 0] - positions[i, 0], box[0])
-    dy = min_image(positions[j, 1] - positions[i, 1], box[1])
+    dx, dy = edge_vector(positions, i, j, box)
     hstate[h, 0] = positions[i, 0] + 0.5 * dx  # midpoint
     hstate[h, 1] = positions[i, 1] + 0.5 * dy
     hstate[h, 2] = math.atan2(dy, dx)  # theta
@@ -470,13 +469,6 @@ def check_edge(tissue: Tissue, i: int, j: int) -> None:
     a, b = ring.index(i), ring.index(j)
     if (a - b) % len(ring) not in (1, len(ring) - 1):
         raise ConfigError(f"edge: vertices {i} and {j} do not share an edge")
-
-
-def edge_length(tissue: Tissue, i: int, j: int) -> float:
-    """Minimum-image distance between vertices ``i`` and ``j``."""
-    d = tissue.positions[j] - tissue.positions[i]
-    d -= tissue.box * np.round(d / tissue.box)
-    return float(np.hypot(d[0], d[1]))
 
 
 def max_force(tissue: Tissue, model) -> float:

@@ -21,15 +21,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .geometry import cell_areas_perimeters
+from .geometry import cell_areas_perimeters, edge_cells, min_image_vectors
 from .tissue import Tissue
 
 MIN_LINE_WIDTH = 0.01
 """Thinnest edge line drawn by :func:`plot_tension_map` (points)."""
-
-
-def _min_image(d: np.ndarray, box: np.ndarray) -> np.ndarray:
-    return d - box * np.round(d / box)
 
 
 @dataclass
@@ -55,16 +51,6 @@ class EdgeTensions:
             out[f"mean_{name}"] = float(t.mean()) if t.size else float("nan")
             out[f"std_{name}"] = float(t.std()) if t.size else float("nan")
         return out
-
-
-def edge_cells(tissue: Tissue) -> tuple[np.ndarray, np.ndarray]:
-    """Unique edges (Ne, 2) and the cells on each side (Ne, 2), -1 where there is none."""
-    e = tissue.edges()
-    ci, cj = tissue.vertex_cells[e[:, 0]], tissue.vertex_cells[e[:, 1]]
-    shared = (ci[:, :, None] == cj[:, None, :]) & (ci[:, :, None] >= 0)
-    on_edge = shared.any(axis=2)
-    cells = np.sort(np.where(on_edge, ci, -1), axis=1)[:, 1:]  # the two largest (or -1)
-    return e, cells
 
 
 def edge_tensions(tissue: Tissue, model) -> EdgeTensions:
@@ -94,7 +80,7 @@ def forces_from_tensions(tissue: Tissue, model) -> np.ndarray:
     et = edge_tensions(tissue, model)
     pos, box = tissue.positions, tissue.box
     f = np.zeros_like(pos)
-    d = _min_image(pos[et.vertices[:, 1]] - pos[et.vertices[:, 0]], box)
+    d = min_image_vectors(pos[et.vertices[:, 1]] - pos[et.vertices[:, 0]], box)
     u = d / np.linalg.norm(d, axis=1)[:, None]
     np.add.at(f, et.vertices[:, 0], et.tension[:, None] * u)
     np.add.at(f, et.vertices[:, 1], -et.tension[:, None] * u)
@@ -107,7 +93,8 @@ def forces_from_tensions(tissue: Tissue, model) -> np.ndarray:
     prv = np.take_along_axis(cv, (k[None, :] - 1) % n[:, None], axis=1)
     v, vn, vp = cv[valid], nxt[valid], prv[valid]
     owner = np.repeat(np.arange(tissue.n_cells), n)
-    span = _min_image(pos[vn] - pos[v], box) + _min_image(pos[v] - pos[vp], box)  # r_{k+1}-r_{k-1}
+    # r_{k+1} - r_{k-1}
+    span = min_image_vectors(pos[vn] - pos[v], box) + min_image_vectors(pos[v] - pos[vp], box)
     grad = 0.5 * np.stack([span[:, 1], -span[:, 0]], axis=1)
     np.add.at(f, v, pi[owner][:, None] * grad)
     return f
@@ -119,7 +106,7 @@ def _segments(tissue: Tissue, vertices: np.ndarray) -> tuple[np.ndarray, np.ndar
     of each that enters the box; returns segments and the edge index of each."""
     pos, box = tissue.positions, tissue.box
     a = pos[vertices[:, 0]]
-    b = a + _min_image(pos[vertices[:, 1]] - a, box)
+    b = a + min_image_vectors(pos[vertices[:, 1]] - a, box)
     segs, owner = [], []
     for sx in (-1, 0, 1):
         for sy in (-1, 0, 1):

@@ -33,8 +33,7 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-from .energy import other_cell
-from .geometry import min_image, signed_area, wrap
+from .geometry import edge_vector, other_cell, signed_area, third_cell, wrap
 
 T1_NEW_LENGTH_FACTOR = 1.5
 """A new edge is born at ``1.5 l_c``: long enough that thermal noise at the paper's
@@ -76,15 +75,6 @@ def _replace(vertex_cells, v, old, new):
             return
 
 
-@nb.njit(cache=True, inline="always")
-def _third_cell(vertex_cells, v, c1, c2):
-    for a in range(3):
-        x = vertex_cells[v, a]
-        if x != c1 and x != c2:
-            return x
-    return -1
-
-
 @nb.njit(cache=True)
 def t1_cells(candidate, cell_vertices, cell_nverts, vertex_cells, stamps, step):
     """The cells ``(U, D, L, R)`` and vertices ``(i, j)`` of a T1 on the short edge
@@ -96,8 +86,8 @@ def t1_cells(candidate, cell_vertices, cell_nverts, vertex_cells, stamps, step):
     i = cell_vertices[u, k]
     j = cell_vertices[u, (k + 1) % nu]
     d = other_cell(vertex_cells, i, j, u)
-    left = _third_cell(vertex_cells, i, u, d) if d >= 0 else -1
-    right = _third_cell(vertex_cells, j, u, d) if d >= 0 else -1
+    left = third_cell(vertex_cells, i, u, d) if d >= 0 else -1
+    right = third_cell(vertex_cells, j, u, d) if d >= 0 else -1
     if d < 0 or left < 0 or right < 0 or left == right:
         return -1, -1, -1, -1, i, j
     if stamps[u] == step or stamps[d] == step or stamps[left] == step or stamps[right] == step:
@@ -124,8 +114,7 @@ def t1_execute(u, d, left, right, i, j, positions, cell_vertices, cell_nverts, v
     saved_vc_j = vertex_cells[j, :].copy()
     old = (positions[i, 0], positions[i, 1], positions[j, 0], positions[j, 1])
     # geometry: rotate the edge by pi/2 about its midpoint; i moves towards U
-    dx = min_image(positions[j, 0] - positions[i, 0], box[0])
-    dy = min_image(positions[j, 1] - positions[i, 1], box[1])
+    dx, dy = edge_vector(positions, i, j, box)
     length = np.sqrt(dx * dx + dy * dy)
     if length == 0.0:
         dx, dy, length = 1.0, 0.0, 1.0
@@ -173,8 +162,7 @@ def shortest_first(candidates, n_candidates, positions, cell_vertices, cell_nver
         k = candidates[m] % max_sides
         i = cell_vertices[c, k]
         j = cell_vertices[c, (k + 1) % cell_nverts[c]]
-        dx = min_image(positions[j, 0] - positions[i, 0], box[0])
-        dy = min_image(positions[j, 1] - positions[i, 1], box[1])
+        dx, dy = edge_vector(positions, i, j, box)
         lengths[m] = dx * dx + dy * dy
     for m in range(1, n_candidates):
         code = candidates[m]

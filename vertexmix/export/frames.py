@@ -34,9 +34,14 @@ import numpy as np
 
 from ..analysis.mixing import local_demixing
 from ..errors import ConfigError
-from ..geometry import cell_areas_perimeters, cell_centroids, unwrapped_polygons
+from ..geometry import (
+    cell_areas_perimeters,
+    cell_centroids,
+    min_image_vectors,
+    unwrapped_polygons,
+)
 from ..io import Trajectory
-from ..tension import _min_image, cell_pressures, edge_tensions
+from ..tension import cell_pressures, edge_tensions
 
 if TYPE_CHECKING:
     from ..model import VertexModel
@@ -87,7 +92,7 @@ def frame_data(tissue: Tissue, model: VertexModel, *, index: int = 0, step: int 
     et = edge_tensions(tissue, model)
     pos, box = tissue.positions, tissue.box
     a = pos[et.vertices[:, 0]]
-    b = a + _min_image(pos[et.vertices[:, 1]] - a, box)
+    b = a + min_image_vectors(pos[et.vertices[:, 1]] - a, box)
     edges = {
         "v0": et.vertices[:, 0].astype(np.int64),
         "v1": et.vertices[:, 1].astype(np.int64),

@@ -33,7 +33,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..errors import ConfigError
-from ..tension import _min_image
+from ..geometry import min_image_vectors
 from .frames import frame_data
 
 if TYPE_CHECKING:
@@ -66,7 +66,7 @@ def tyssue_datasets(tissue: Tissue, model: VertexModel) -> dict:
     # the centroid unwrapped next to each cell's polygon (it is inside the cell)
     first = fd.points[fd.offsets[:-1]]
     centre = np.column_stack([c["x"], c["y"]])
-    centre_un = first + _min_image(centre - first, box)
+    centre_un = first + min_image_vectors(centre - first, box)
     r = fd.points - centre_un[face]
     nz = r[:, 0] * d[:, 1] - r[:, 1] * d[:, 0]
     nv = fd.positions.shape[0]
