@@ -12,7 +12,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "vertexmix"
 
 # lowest first; the names are vertexmix's top-level modules and subpackages (docs/architecture.md)
 LAYERS = {
-    "base": {"errors", "atomic", "claim", "validate", "numba_cache", "triggers"},
+    "base": {"errors", "atomic", "claim", "validate", "schema", "numba_cache", "triggers"},
     "engine": {"tissue", "geometry", "topology", "energy", "model", "dynamics", "simulation",
                "build", "voronoi"},
     "files": {"io", "config"},

@@ -10,7 +10,8 @@ A configuration has four sections (every key optional; defaults below)::
                          # it has converged long before)
 
     [model]
-    s0 = 3.85            # mean preferred shape index s_av
+    s0 = 3.85            # mean preferred shape index s_av (VertexModel.s0 is the pair
+                         # s_av -+ delta/2)
     delta = 0.0          # shape disparity Delta = s0_2 - s0_1
     a0_ratio = 1.0       # area ratio alpha = A0_2 / A0_1 (mean A0 kept at 1)
     ka = 1.0
@@ -32,60 +33,81 @@ A configuration has four sections (every key optional; defaults below)::
     t_eq = 0.0           # equilibration time (tau) that `analyze` leaves out of the plateau
                          # and D_eff fits; Tables S1-S2 use 1000
 
+The keys, defaults, bounds and help texts are the fields of :data:`SECTIONS`' dataclasses
+(:class:`TissueSettings`, :class:`~vertexmix.model.Bidisperse`,
+:class:`~vertexmix.dynamics.Brownian`, :class:`RunSettings`; see :mod:`vertexmix.schema`).
 An unknown section or key, or a value of the wrong kind, raises :class:`ConfigError`
-naming it (``model.ka``) and the file.
+naming it (``model.ka``) and the file; the message after the key is the one the
+dataclass gives for the same value.
 """
 
 from __future__ import annotations
 
 import copy
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from .dynamics import Brownian
 from .errors import ConfigError
-from .validate import INT64_MAX, real_number, whole_number
+from .model import Bidisperse
+from .schema import Spec, check_fields, param, specs
 
 if sys.version_info >= (3, 11):
     import tomllib
 else:  # pragma: no cover
     import tomli as tomllib
 
-DEFAULTS: dict[str, dict] = {
-    "tissue": {"cells": 400, "types": "random", "fraction": 0.5, "lloyd_steps": 2},
-    "model": {"s0": 3.85, "delta": 0.0, "a0_ratio": 1.0, "ka": 1.0, "kp": 1.0, "gamma": 0.0},
-    "dynamics": {"dt": 0.01, "temperature": 0.01, "mu": 1.0, "l_c": 0.04},
-    "run": {"steps": 10000, "seed": 1, "write_every": 1000, "checkpoint_every": 10000,
-            "analyze_every": 0, "t_eq": 0.0},
-}
 
-_INTEGER_KEYS = {"tissue.cells", "tissue.lloyd_steps", "run.steps", "run.seed",
-                 "run.write_every", "run.checkpoint_every", "run.analyze_every"}
-_CHOICES = {"tissue.types": ("random", "sorted")}
-_RANGES = {
-    "tissue.cells": (3, 2**30), "tissue.lloyd_steps": (0, 1000), "tissue.fraction": (0, 1),
-    "model.s0": (0, None, "open"), "model.a0_ratio": (0, None, "open"), "model.ka": (0, None),
-    "model.kp": (0, None), "dynamics.dt": (0, None, "open"), "dynamics.temperature": (0, None),
-    "dynamics.mu": (0, None, "open"), "dynamics.l_c": (0, None), "run.steps": (0, None),
-    "run.seed": (0, None), "run.write_every": (1, None), "run.checkpoint_every": (1, None),
-    "run.analyze_every": (0, None), "run.t_eq": (0, None),
-}
+@dataclass(frozen=True)
+class TissueSettings:
+    """The ``[tissue]`` section: the initial tissue of a run."""
+
+    cells: int = param(400, "number of cells N", lo=3, hi=2**30, whole=True)
+    types: str = param("random", "initial types: random | sorted (left half type 0)",
+                       choices=("random", "sorted"))
+    fraction: float = param(0.5, "number fraction of type 1", lo=0.0, hi=1.0)
+    lloyd_steps: int = param(2, "Lloyd relaxation steps of the initial tiling", lo=0,
+                             hi=1000, whole=True)
+
+    def __post_init__(self) -> None:
+        check_fields(self)
+
+
+@dataclass(frozen=True)
+class RunSettings:
+    """The ``[run]`` section: length, seed and output periods of a run."""
+
+    steps: int = param(10000, "number of time steps", lo=0, whole=True)
+    seed: int = param(1, "random seed (tissue, types and noise)", lo=0, whole=True)
+    write_every: int = param(1000, "trajectory frame period in steps", lo=1, whole=True)
+    checkpoint_every: int = param(10000, "checkpoint period in steps", lo=1, whole=True)
+    analyze_every: int = param(0, "live analysis period in steps (0: off)", lo=0, whole=True)
+    t_eq: float = param(0.0, "equilibration time left out of the plateau and D_eff fits",
+                        units="tau", lo=0.0)
+
+    def __post_init__(self) -> None:
+        check_fields(self)
+
+
+SECTIONS: dict[str, type] = {"tissue": TissueSettings, "model": Bidisperse,
+                             "dynamics": Brownian, "run": RunSettings}
+"""The dataclass whose fields are the keys of each section (:mod:`vertexmix.schema`)."""
+
+SCHEMA: dict[str, dict[str, Spec]] = {
+    section: {p.name: p for p in specs(cls)} for section, cls in SECTIONS.items()}
+"""Every key's :class:`~vertexmix.schema.Spec` (default, help, units, bounds)."""
+
+DEFAULTS: dict[str, dict] = {
+    section: {name: p.default for name, p in table.items()} for section, table in SCHEMA.items()}
 
 
 def _check_value(key: str, value, where: str):
-    default = DEFAULTS[key.split(".")[0]][key.split(".")[1]]
-    if isinstance(default, str):
-        if not isinstance(value, str) or value not in _CHOICES[key]:
-            raise ConfigError(f"{where}{key}: expected one of {_CHOICES[key]}, got {value!r}")
-        return value
-    if isinstance(value, str):  # numbers only: TOML strings such as "10" are refused
-        raise ConfigError(f"{where}{key}: expected a number, got {value!r}")
-    lo, hi, *kind = _RANGES.get(key, (None, None))
+    section, name = key.split(".")
     try:
-        if key in _INTEGER_KEYS:
-            return whole_number(key, value, lo=lo, hi=INT64_MAX if hi is None else hi)
-        return real_number(key, value, lo=lo, hi=hi, open_lo=bool(kind))
+        return SCHEMA[section][name].check(value, key)
     except ConfigError as exc:
         raise ConfigError(f"{where}{exc}") from None
 
@@ -148,14 +170,11 @@ def seeds(seed: int) -> tuple[int, int, int]:
 def build(cfg: dict):
     """Build ``(tissue, model, integrator, noise_seed)`` from a validated configuration."""
     from .build import assign_types, random_tissue
-    from .dynamics import Brownian
-    from .model import VertexModel
 
-    t, m, d = cfg["tissue"], cfg["model"], cfg["dynamics"]
+    t = cfg["tissue"]
     s_tissue, s_types, s_noise = seeds(cfg["run"]["seed"])
-    model = VertexModel.bidisperse(m["s0"], m["delta"], m["a0_ratio"], fraction=t["fraction"],
-                                   ka=m["ka"], kp=m["kp"], gamma=m["gamma"])
+    model = Bidisperse(**cfg["model"]).model(fraction=t["fraction"])
     tissue = random_tissue(t["cells"], seed=s_tissue, lloyd_steps=t["lloyd_steps"])
     tissue = assign_types(tissue, t["types"], fraction=t["fraction"], seed=s_types)
-    integrator = Brownian(dt=d["dt"], temperature=d["temperature"], mu=d["mu"], l_c=d["l_c"])
+    integrator = Brownian(**cfg["dynamics"])
     return tissue, model, integrator, s_noise

@@ -9,39 +9,27 @@ Units: lengths in sqrt(<A0>), energies in Kp <A0> when Kp = 1.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from .errors import ConfigError
+from .schema import check_fields, param, same_as, specs
+from .validate import real_number, real_pair
 
 
 def _number(name: str, value, *, positive: bool = False, nonnegative: bool = False) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise ConfigError(f"{name}: expected a number, got {value!r}")
-    x = float(value)
-    if not math.isfinite(x):
-        raise ConfigError(f"{name}: expected a finite number, got {value!r}")
-    if positive and x <= 0:
-        raise ConfigError(f"{name}: must be > 0, got {value!r}")
-    if nonnegative and x < 0:
-        raise ConfigError(f"{name}: must be >= 0, got {value!r}")
-    return x
+    """A finite real parameter (``> 0`` with ``positive``, ``>= 0`` with ``nonnegative``):
+    :func:`vertexmix.validate.real_number`, numbers only."""
+    lo = 0.0 if positive or nonnegative else None
+    return real_number(name, value, lo=lo, open_lo=positive, allow_text=False)
 
 
-def _pair(name: str, value, **kw) -> tuple[float, float]:
-    if np.isscalar(value) and not isinstance(value, str):
-        value = (value, value)
-    try:
-        items = list(value)
-    except TypeError:
-        raise ConfigError(
-            f"{name}: expected a number or a pair of numbers, got {value!r}"
-        ) from None
-    if len(items) != 2:
-        raise ConfigError(f"{name}: expected one value per cell type (2), got {len(items)}")
-    return (_number(f"{name}[0]", items[0], **kw), _number(f"{name}[1]", items[1], **kw))
+def _pair(name: str, value, *, positive: bool = False, nonnegative: bool = False
+          ) -> tuple[float, float]:
+    """One value per cell type (see :func:`vertexmix.validate.real_pair`)."""
+    return real_pair(name, value, lo=0.0 if positive or nonnegative else None,
+                     open_lo=positive)
 
 
 def _short(pair: tuple[float, float]) -> str:
@@ -51,7 +39,7 @@ def _short(pair: tuple[float, float]) -> str:
 
 @dataclass(frozen=True)
 class VertexModel:
-    """Energy parameters, validated on construction.
+    """Energy parameters, validated on construction (bounds in the field specs).
 
     Attributes
     ----------
@@ -62,19 +50,17 @@ class VertexModel:
     gamma: heterotypic line tension (energy per length), any sign.
     """
 
-    ka: float = 1.0
-    kp: float = 1.0
-    a0: tuple[float, float] = (1.0, 1.0)
-    s0: tuple[float, float] = (3.85, 3.85)
-    gamma: float = 0.0
+    ka: float = param(1.0, "area stiffness Ka", units="energy/length^4", lo=0.0)
+    kp: float = param(1.0, "perimeter stiffness Kp", units="energy/length^2", lo=0.0)
+    a0: tuple[float, float] = param((1.0, 1.0), "preferred areas (A0 of type 0, of type 1)",
+                                    units="<A0>", lo=0.0, open_lo=True, pair=True)
+    s0: tuple[float, float] = param((3.85, 3.85),
+                                    "preferred shape indices (s0 of type 0, of type 1)",
+                                    lo=0.0, open_lo=True, pair=True)
+    gamma: float = param(0.0, "heterotypic line tension", units="energy/length")
 
     def __post_init__(self) -> None:
-        set_ = object.__setattr__
-        set_(self, "ka", _number("ka", self.ka, nonnegative=True))
-        set_(self, "kp", _number("kp", self.kp, nonnegative=True))
-        set_(self, "a0", _pair("a0", self.a0, positive=True))
-        set_(self, "s0", _pair("s0", self.s0, positive=True))
-        set_(self, "gamma", _number("gamma", self.gamma))
+        check_fields(self)
 
     @classmethod
     def bidisperse(
@@ -96,12 +82,11 @@ class VertexModel:
         number fraction ``x = fraction`` of type 1. For alpha = 2.5 at 50:50 this gives
         A0 = (0.571, 1.429), as in the paper.
         """
-        s_av = _number("s0", s_av, positive=True)
-        delta = _number("delta", delta)
-        alpha = _number("a0_ratio", a0_ratio, positive=True)
-        x = _number("fraction", fraction)
-        if not 0.0 <= x <= 1.0:
-            raise ConfigError(f"fraction: must lie in [0, 1], got {fraction!r}")
+        sp = {p.name: p for p in specs(Bidisperse)}
+        s_av = sp["s0"].check(s_av)
+        delta = sp["delta"].check(delta)
+        alpha = sp["a0_ratio"].check(a0_ratio)
+        x = real_number("fraction", fraction, lo=0.0, hi=1.0, allow_text=False)
         if delta / 2 >= s_av:
             raise ConfigError(f"delta: {delta} makes s0 of type 0 non-positive")
         a01 = 1.0 / (1.0 - x + x * alpha)
@@ -129,3 +114,27 @@ class VertexModel:
     def as_dict(self) -> dict:
         return {"ka": self.ka, "kp": self.kp, "a0": list(self.a0), "s0": list(self.s0),
                 "gamma": self.gamma}
+
+
+@dataclass(frozen=True)
+class Bidisperse:
+    """The ``[model]`` section of a run configuration: the paper's parametrisation of a
+    binary mixture (:meth:`VertexModel.bidisperse`). Here ``s0`` is the mean preferred
+    shape index s_av (the key kept from the first configuration files); the per-type
+    pair is ``VertexModel.s0 = (s_av - delta/2, s_av + delta/2)``."""
+
+    s0: float = param(3.85, "mean preferred shape index s_av", lo=0.0, open_lo=True)
+    delta: float = param(0.0, "shape disparity Delta = s0_2 - s0_1")
+    a0_ratio: float = param(1.0, "preferred-area ratio alpha = A0_2 / A0_1 (mean A0 kept "
+                                 "at 1)", lo=0.0, open_lo=True)
+    ka: float = same_as(VertexModel, "ka")
+    kp: float = same_as(VertexModel, "kp")
+    gamma: float = same_as(VertexModel, "gamma")
+
+    def __post_init__(self) -> None:
+        check_fields(self)
+
+    def model(self, fraction: float = 0.5) -> VertexModel:
+        """The :class:`VertexModel` of these parameters at number fraction ``fraction``."""
+        return VertexModel.bidisperse(self.s0, self.delta, self.a0_ratio, fraction=fraction,
+                                      ka=self.ka, kp=self.kp, gamma=self.gamma)

@@ -31,8 +31,8 @@ from .errors import ConfigError
 INT64_MAX = int(np.iinfo(np.int64).max)
 
 
-def _as_number(name: str, value):
-    if isinstance(value, str):
+def _as_number(name: str, value, allow_text: bool = True):
+    if isinstance(value, str) and allow_text:
         text = value.strip()
         for conv in (int, float):
             try:
@@ -53,10 +53,12 @@ def _bounds(name: str, value, lo, hi, open_lo: bool):
     return value
 
 
-def whole_number(name: str, value, lo: int | None = None, hi: int | None = INT64_MAX) -> int:
+def whole_number(name: str, value, lo: int | None = None, hi: int | None = INT64_MAX, *,
+                 allow_text: bool = True) -> int:
     """``value`` as an ``int`` in ``[lo, hi]`` (``hi`` defaults to the int64 maximum, the
-    largest count the kernels hold); anything else is a ``ConfigError`` naming ``name``."""
-    x = _as_number(name, value)
+    largest count the kernels hold); anything else is a ``ConfigError`` naming ``name``.
+    With ``allow_text=False`` decimal text (``"10"``) is refused too."""
+    x = _as_number(name, value, allow_text)
     if isinstance(x, (float, np.floating)):
         if not math.isfinite(x):
             raise ConfigError(f"{name}: expected a whole number, got {value!r}")
@@ -67,9 +69,10 @@ def whole_number(name: str, value, lo: int | None = None, hi: int | None = INT64
 
 
 def real_number(name: str, value, lo: float | None = None, hi: float | None = None, *,
-                open_lo: bool = False) -> float:
-    """``value`` as a finite ``float`` in ``[lo, hi]`` (``(lo, hi]`` with ``open_lo``)."""
-    x = _as_number(name, value)
+                open_lo: bool = False, allow_text: bool = True) -> float:
+    """``value`` as a finite ``float`` in ``[lo, hi]`` (``(lo, hi]`` with ``open_lo``);
+    with ``allow_text=False`` decimal text (``"1.5"``) is refused."""
+    x = _as_number(name, value, allow_text)
     try:
         x = float(x)
     except OverflowError:  # an int beyond the float range
@@ -77,6 +80,23 @@ def real_number(name: str, value, lo: float | None = None, hi: float | None = No
     if not math.isfinite(x):
         raise ConfigError(f"{name}: expected a finite number, got {value!r}")
     return _bounds(name, x, lo, hi, open_lo)
+
+
+def real_pair(name: str, value, lo: float | None = None, hi: float | None = None, *,
+              open_lo: bool = False, allow_text: bool = False) -> tuple[float, float]:
+    """One value per cell type: a number (used for both) or two, each a
+    :func:`real_number` named ``name[0]`` and ``name[1]``."""
+    if np.isscalar(value) and not isinstance(value, str):
+        value = (value, value)
+    try:
+        items = list(value)
+    except TypeError:
+        raise ConfigError(
+            f"{name}: expected a number or a pair of numbers, got {value!r}") from None
+    if len(items) != 2:
+        raise ConfigError(f"{name}: expected one value per cell type (2), got {len(items)}")
+    return tuple(real_number(f"{name}[{i}]", v, lo, hi, open_lo=open_lo,
+                             allow_text=allow_text) for i, v in enumerate(items))
 
 
 def _size(n_bytes: float) -> str:

@@ -1,7 +1,9 @@
 """Flags shared by the commands that build a tissue and a model (run, demo, minimize...).
 
-Every flag maps to one configuration key (see :mod:`vertexmix.config`); a flag overrides
-the same key of ``--config FILE``. Values are validated by the configuration code, so a
+Every flag maps to one configuration key (see :mod:`vertexmix.config`): its name, help
+text and default come from the key's field in the dataclasses (:mod:`vertexmix.schema`),
+so the flags, the TOML keys and the Python API agree. A flag overrides the same key of
+``--config FILE``. Values are validated by the configuration code, so a
 bad flag gives the same one-line error as a bad file, naming the key.
 """
 
@@ -14,27 +16,9 @@ import sys
 from .. import config as cfgmod
 from ..atomic import to_json
 
-FLAGS = {
-    "tissue": [("--cells", "cells", "number of cells N"),
-               ("--types", "types", "initial types: random | sorted (left half type 0)"),
-               ("--fraction", "fraction", "number fraction of type 1"),
-               ("--lloyd-steps", "lloyd_steps", "Lloyd relaxation steps of the initial tiling")],
-    "model": [("--s0", "s0", "mean preferred shape index s_av"),
-              ("--delta", "delta", "shape disparity Delta = s0_2 - s0_1"),
-              ("--a0-ratio", "a0_ratio", "preferred-area ratio alpha = A0_2 / A0_1"),
-              ("--ka", "ka", "area stiffness Ka"),
-              ("--kp", "kp", "perimeter stiffness Kp"),
-              ("--gamma", "gamma", "heterotypic line tension")],
-    "dynamics": [("--dt", "dt", "time step"),
-                 ("--temperature", "temperature", "temperature T"),
-                 ("--mu", "mu", "vertex mobility mu"),
-                 ("--l-c", "l_c", "T1 threshold edge length")],
-    "run": [("--steps", "steps", "number of time steps"),
-            ("--seed", "seed", "random seed (tissue, types and noise)"),
-            ("--write-every", "write_every", "trajectory frame period in steps"),
-            ("--checkpoint-every", "checkpoint_every", "checkpoint period in steps"),
-            ("--analyze-every", "analyze_every", "live analysis period in steps (0: off)")],
-}
+FLAGS = {section: [(spec.option, name, spec.help) for name, spec in table.items()]
+         for section, table in cfgmod.SCHEMA.items()}
+"""``(flag, key, help)`` of every configuration key, by section, from the schema."""
 
 
 def add_config_args(parser: argparse.ArgumentParser,
@@ -43,10 +27,9 @@ def add_config_args(parser: argparse.ArgumentParser,
     parser.add_argument("--config", metavar="FILE", help="TOML configuration file")
     for section in sections:
         group = parser.add_argument_group(section)
-        for flag, key, text in FLAGS[section]:
-            default = cfgmod.DEFAULTS[section][key]
+        for flag, key, _ in FLAGS[section]:
             group.add_argument(flag, dest=f"cfg_{section}_{key}", metavar="X", default=None,
-                               help=f"{text} (default {default})")
+                               help=cfgmod.SCHEMA[section][key].text)
 
 
 def _parse(text: str):
