@@ -7,7 +7,9 @@ allocated or written, so that a bad value is one :class:`ConfigError` naming it:
   integral floats (``1e3``: TOML and the command line give those) and their decimal text;
   ``inf``, ``nan``, ``1e400`` and non-integral values are refused by name, never turned
   into ``OverflowError`` or "cannot convert float NaN to integer".
-* :func:`real_number` -- finite real parameters, with optional bounds.
+* :func:`count` -- a Python or numpy integer ``>= lo`` (steps and periods given in Python).
+* :func:`real_number` / :func:`real_pair` -- finite real parameters (one, or one per cell
+  type), with optional bounds.
 * :func:`check_memory` / :func:`check_disk` -- an estimate of the bytes a size implies,
   against what this machine (or the output folder's file system) has, with the number
   that would be needed in the message.
@@ -66,6 +68,14 @@ def whole_number(name: str, value, lo: int | None = None, hi: int | None = INT64
             raise ConfigError(f"{name}: expected a whole number, got {value!r}")
     x = int(x)
     return _bounds(name, x, lo, hi, False)
+
+
+def count(name: str, value, lo: int = 0) -> int:
+    """``value`` as an ``int >= lo``, given as a Python or numpy integer (no float, no
+    text: a step count or period passed in Python); else a ``ConfigError`` naming ``name``."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < lo:
+        raise ConfigError(f"{name}: expected a whole number >= {lo}, got {value!r}")
+    return int(value)
 
 
 def real_number(name: str, value, lo: float | None = None, hi: float | None = None, *,
