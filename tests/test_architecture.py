@@ -128,3 +128,45 @@ def test_only_the_gpu_entry_points_import_vertexmix_gpu():
         names = [a.name for n in top_level for a in n.names] + [
             getattr(n, "module", None) or "" for n in top_level]
         assert not [n for n in names if "gpu" in n.split(".")], f"{m} imports gpu at load"
+
+
+def import_table() -> list[str]:
+    """The rows of the import table of docs/architecture.md, from the source: what each
+    top-level module imports, lower layers named by their layer (the base above the base,
+    the engine from the science layer up)."""
+    deps: dict[str, set[str]] = {}
+    for m, imports in GRAPH.items():
+        top = _top(m)
+        if top == ROOT:
+            continue
+        for target, _ in imports:
+            t = _top(target)
+            if t == top:
+                continue
+            layer = LAYER_OF.get(t)
+            above = ORDER.index(LAYER_OF[top])
+            collapse = (layer == "base" and above > 0) or (
+                layer == "engine" and above >= ORDER.index("science"))
+            deps.setdefault(top, set()).add(layer if collapse else ("the root" if t == ROOT else t))
+    def rank(d: str) -> tuple[int, str]:
+        if d == "the root":
+            return -1, ""
+        return (ORDER.index(d), "") if d in LAYERS else (ORDER.index(LAYER_OF[d]), d)
+
+    rows = []
+    for top in sorted(deps, key=lambda m: (ORDER.index(LAYER_OF[m]), m)):
+        names = sorted(deps[top], key=rank)
+        rows.append(f"| {LAYER_OF[top]} | {top} | {', '.join(names)} |")
+    return rows
+
+
+def test_the_documented_import_table_is_the_actual_one():
+    doc = (PACKAGE.parent / "docs" / "architecture.md").read_text()
+    missing = [row for row in import_table() if row not in doc]
+    assert not missing, ("docs/architecture.md: the import table differs from the source; "
+                         "print it with `python tests/test_architecture.py`:\n"
+                         + "\n".join(missing))
+
+
+if __name__ == "__main__":
+    print("\n".join(import_table()))
