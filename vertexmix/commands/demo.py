@@ -13,6 +13,7 @@ import sys
 import warnings
 from pathlib import Path
 
+from ..config import SCHEMA
 from ..errors import ConfigError, VertexmixWarning
 from ..validate import argtype, whole_number
 from .common import add_json_flag, emit
@@ -26,16 +27,20 @@ DEMO_CONFIG = {
 }
 
 
+RUN_KEYS = SCHEMA["run"]
+
+
 def register(sub) -> None:
     p = sub.add_parser("demo", help="run a small demo mixture and draw it",
                        description=__doc__.split("\n\n")[0])
     p.add_argument("--out", default="demo-out", metavar="DIR", help="output folder")
     p.add_argument("--overwrite", action="store_true",
                    help="replace a demo or run already in DIR")
-    p.add_argument("--steps", type=argtype(whole_number, "--steps", lo=0),
-                   default=DEMO_CONFIG["run"]["steps"], help="number of steps (default 50000)")
-    p.add_argument("--seed", type=argtype(whole_number, "--seed", lo=0), default=1,
-                   help="random seed")
+    for key in ("steps", "seed"):  # bounds and help of the run configuration's keys
+        spec = RUN_KEYS[key]
+        p.add_argument(spec.option, type=argtype(whole_number, spec.option, lo=spec.lo),
+                       default=DEMO_CONFIG["run"][key],
+                       help=f"{spec.help} (default {DEMO_CONFIG['run'][key]})")
     add_json_flag(p)
     p.set_defaults(func=main)
 
