@@ -30,8 +30,8 @@ _KEY = "vertexmix"
 class Spec:
     """One parameter: ``name`` (the field, the TOML key), ``default``, ``help`` (one line),
     ``units``, the bounds ``lo <= x <= hi`` (``lo < x`` with ``open_lo``), ``whole`` for
-    counts, ``choices`` for a word, ``pair`` for one value per cell type, and ``flag``
-    (the command-line flag; ``--name`` with dashes unless given)."""
+    counts, ``choices`` for a word, ``pair`` for one value per cell type. The
+    command-line flag is ``--name`` with dashes for underscores (:attr:`option`)."""
 
     name: str
     default: object
@@ -43,12 +43,11 @@ class Spec:
     whole: bool = False
     choices: tuple[str, ...] = ()
     pair: bool = False
-    flag: str = ""
 
     @property
     def option(self) -> str:
         """The command-line flag of this parameter."""
-        return self.flag or "--" + self.name.replace("_", "-")
+        return "--" + self.name.replace("_", "-")
 
     @property
     def text(self) -> str:
@@ -72,7 +71,7 @@ class Spec:
                            allow_text=False)
 
 
-def param(default, help: str, **spec):  # noqa: A002 (help is the natural name)
+def param(default, help: str, **spec):
     """A dataclass field with its :class:`Spec` (keywords as in ``Spec``) as metadata."""
     return dataclasses.field(default=default, metadata={_KEY: {"default": default, "help": help,
                                                     **spec}})
