@@ -204,10 +204,36 @@ def test_significance_holds_fails_or_is_undecided_by_two_standard_errors():
         assert ("undecided" in c.detail) is (expected is None)
     scale = base.Scale(n_cells=100, samples=4, time_tau=5000.0)
     c = base.significance("c", 0.01, 0.01, "d", size=0.01, scale=scale)
-    # SE must shrink to 0.005, i.e. 4x the runs: 16 runs of N = 100
-    assert c.holds is None and "16 runs, N = 100, t = 5 tau_s^0" in c.detail
+    # 3 dof: threshold 3.31 SE; with n runs the SE is 0.01 sqrt(4/n) and the threshold
+    # t(n - 1): 19 runs (2.15 * 0.00459 = 0.0099) resolve it, 18 (2.16 * 0.00471) do not
+    assert c.holds is None and "19 runs, N = 100, t = 5 tau_s^0" in c.detail
+    assert "3.31 SE (Student t, 3 dof)" in c.detail
     one = base.significance("c", 0.01, float("nan"), "d", scale=base.Scale(100, 1, 5000.0))
     assert "needs at least 2 runs" in one.detail
+
+
+def test_verdicts_use_student_t_for_the_degrees_of_freedom_of_the_error():
+    # (effect, se, dof) -> verdict; thresholds t_0.97725(dof): 14.0 (1), 4.53 (2),
+    # 3.31 (3), 2.32 (9), 2.0 (None: the normal limit)
+    table = [(3.0, 1.0, None, True), (-3.0, 1.0, None, False), (1.9, 1.0, None, None),
+             (3.0, 1.0, 1, None), (13.9, 1.0, 1, None), (14.1, 1.0, 1, True),
+             (-14.1, 1.0, 1, False), (4.4, 1.0, 2, None), (4.6, 1.0, 2, True),
+             (-4.6, 1.0, 2, False), (3.2, 1.0, 3, None), (3.4, 1.0, 3, True),
+             (2.3, 1.0, 9, None), (2.4, 1.0, 9, True), (100.0, 1.0, 0, None)]
+    for effect, se, dof, expected in table:
+        assert base.decide(effect, se, dof=dof) is expected, (effect, se, dof)
+        c = base.significance("c", effect, se, "d", dof=dof)
+        assert c.holds is expected, (effect, se, dof)
+    # the dof default to those of the scale (samples - 1): 3 tissues -> 2 dof
+    tissues = base.Scale(100, 3, unit="tissues")
+    c = base.significance("c", 3.0, 1.0, "d", scale=tissues)
+    assert c.holds is None and "4.53 SE (Student t, 2 dof)" in c.detail
+    assert "tissues" in c.detail.split("resolving")[1]
+    assert base.significance("c", 5.0, 1.0, "d", scale=tissues).holds is True
+    assert base.trend_check("up", [0, 1, 2], [0.0, 1.0, 2.0], [0.2] * 3, +1, "d",
+                            scale=base.Scale(100, 2)).holds is None
+    assert base.against_paper("c", 5.0, 0.1, 7.2, 0.2, "d", scale=base.Scale(100, 2)).holds is None
+    assert base.against_paper("c", 2.0, 0.1, 7.2, 0.2, "d", scale=base.Scale(100, 2)).holds is False
 
 
 def test_against_paper_never_agrees():

@@ -84,7 +84,23 @@ def check(claim: str, condition, detail: str) -> Check:
 # ---------------------------------------------------------------------------- verdicts
 N_SE = 2.0
 """A check holds or fails only when its effect is more than ``N_SE`` standard errors from
-zero; in between it is undecided."""
+zero (an error known exactly or from many samples); in between it is undecided. An error
+estimated from ``n`` samples has ``n - 1`` degrees of freedom: then the threshold is the
+Student-t quantile of the same two-sided level (:func:`critical`)."""
+
+
+def critical(dof: float | None, n_se: float = N_SE) -> float:
+    """How many standard errors an effect must exceed: ``n_se`` when ``dof`` is None (the
+    normal limit), else the Student-t quantile ``t_{Phi(n_se)}(dof)`` of the same level
+    (for ``n_se = 2``: 14.0 at 1 dof, 4.53 at 2, 2.32 at 9, 2.0 for dof -> inf); infinite
+    (never decided) below 1 dof."""
+    if dof is None:
+        return n_se
+    if not dof >= 1:
+        return math.inf
+    from scipy import stats
+
+    return float(stats.t.ppf(stats.norm.cdf(n_se), dof))
 
 
 @dataclass(frozen=True)
@@ -97,6 +113,12 @@ class Scale:
     samples: int | None = None
     time_tau: float | None = None
     unit: str = "runs"
+
+    @property
+    def dof(self) -> int | None:
+        """Degrees of freedom of a standard error over the ``samples``: ``samples - 1``
+        (None when unknown)."""
+        return None if self.samples is None else int(self.samples) - 1
 
     def describe(self, samples: float | None = None) -> str:
         n = self.samples if samples is None else samples
@@ -117,24 +139,41 @@ def run_scale(params: dict, samples: int | None = None) -> Scale:
                  params.get("time_tau"), "runs")
 
 
-def decide(effect: float, se: float, n_se: float = N_SE) -> bool | None:
-    """True when ``effect > n_se * se``, False when ``effect < -n_se * se``, None (undecided)
-    in between or when either is NaN or the error is unknown."""
+def decide(effect: float, se: float, n_se: float = N_SE, dof: float | None = None) -> bool | None:
+    """True when ``effect > c * se``, False when ``effect < -c * se``, None (undecided) in
+    between or when either is NaN or the error is unknown; ``c = critical(dof, n_se)``
+    (``dof``: the degrees of freedom of ``se``, None for the normal limit)."""
     if effect is None or se is None or not (np.isfinite(effect) and np.isfinite(se)):
         return None
-    if effect > n_se * se:
+    c = critical(dof, n_se)
+    if effect > c * se:
         return True
-    if effect < -n_se * se:
+    if effect < -c * se:
         return False
     return None
 
 
-def resolving(se: float, size: float, scale: Scale | None, n_se: float = N_SE) -> str:
-    """The scale at which an effect of ``size`` would lie ``n_se`` standard errors from
-    zero, assuming ``se ~ 1 / sqrt(samples)`` (more cells or a longer plateau shrink it
-    too, about as ``1 / sqrt(N t)`` for a plateau mean)."""
+def _dof(dof: float | None, scale: Scale | None) -> float | None:
+    """The degrees of freedom given, else those of ``scale`` (its samples - 1)."""
+    return dof if dof is not None or scale is None else scale.dof
+
+
+def _threshold(n_se: float, dof: float | None) -> str:
+    c = critical(dof, n_se)
+    if not math.isfinite(c):
+        return f"any SE (the error has {dof:g} degrees of freedom)"
+    return f"{n_se:g} SE" if dof is None else f"{fmt(c, digits=3)} SE (Student t, {dof:g} dof)"
+
+
+def resolving(se: float, size: float, scale: Scale | None, n_se: float = N_SE,
+              dof: float | None = None) -> str:
+    """The scale at which an effect of ``size`` would lie beyond the threshold
+    (:func:`critical`, with ``dof`` from the scale's samples unless given), assuming
+    ``se ~ 1 / sqrt(samples)`` and ``dof = samples - 1`` (more cells or a longer plateau
+    shrink the error too, about as ``1 / sqrt(N t)`` for a plateau mean)."""
     if scale is None:
         return ""
+    dof = _dof(dof, scale)
     if not (se is not None and np.isfinite(se) and se > 0):
         return (f"; no standard error at {scale.describe()} "
                 f"(needs at least 2 {scale.unit})" if scale.samples is not None and
@@ -144,27 +183,43 @@ def resolving(se: float, size: float, scale: Scale | None, n_se: float = N_SE) -
     factor = (n_se * se / abs(size)) ** 2
     if scale.samples is None:
         return f"; resolving {fmt(abs(size))} needs about {fmt(factor, digits=2)}x the samples"
-    return (f"; resolving an effect of {fmt(abs(size))} needs SE < {fmt(abs(size) / n_se)}: "
-            f"about {scale.describe(max(2.0, scale.samples * factor))} "
-            f"(now {scale.describe()})")
+    n = max(2.0, scale.samples * factor)
+    if dof is not None:
+        # se(n) = se sqrt(n0 / n) with n - 1 dof; c(n - 1) / sqrt(n) falls with n, so the
+        # smallest n with c(n - 1) se(n) <= |size| is found by doubling, then bisection
+        def resolved(m: int) -> bool:
+            return critical(m - 1, n_se) * se * math.sqrt(scale.samples / m) <= abs(size)
+
+        lo, hi = 1, 2
+        while not resolved(hi):
+            lo, hi = hi, 2 * hi
+        while hi - lo > 1:
+            mid = (lo + hi) // 2
+            lo, hi = (lo, mid) if resolved(mid) else (mid, hi)
+        n = float(hi)
+    return (f"; resolving an effect of {fmt(abs(size))} needs SE < "
+            f"{fmt(abs(size) / critical(None if dof is None else n - 1, n_se))}: "
+            f"about {scale.describe(n)} (now {scale.describe()})")
 
 
 def significance(claim: str, effect: float, se: float, detail: str, *,
                  size: float | None = None, scale: Scale | None = None,
-                 n_se: float = N_SE) -> Check:
+                 n_se: float = N_SE, dof: float | None = None) -> Check:
     """A check of ``effect > 0`` (write the claim so that it is: a slope times its sign, a
-    difference ``ours - bound``, a ratio minus one): holds beyond ``+n_se`` standard errors,
-    fails beyond ``-n_se``, undecided in between (:func:`decide`). The detail gets the
-    effect, its error and their ratio; when undecided, also the scale (:class:`Scale`)
-    that would resolve an effect of ``size`` (default: the measured ``|effect|``, i.e.
-    the scale at which the present value would be significant)."""
-    holds = decide(effect, se, n_se)
+    difference ``ours - bound``, a ratio minus one): holds beyond ``+c`` standard errors,
+    fails beyond ``-c``, undecided in between (:func:`decide`; ``c = critical(dof)``, with
+    ``dof`` the standard error's degrees of freedom, by default ``scale.samples - 1``).
+    The detail gets the effect, its error and their ratio; when undecided, also the scale
+    (:class:`Scale`) that would resolve an effect of ``size`` (default: the measured
+    ``|effect|``, i.e. the scale at which the present value would be significant)."""
+    dof = _dof(dof, scale)
+    holds = decide(effect, se, n_se, dof)
     z = effect / se if (se is not None and np.isfinite(effect) and np.isfinite(se)
                         and se > 0) else float("nan")
     text = f"{detail}; effect {fmt(effect, se)} ({fmt(z, digits=2)} SE)"
     if holds is None:
-        text += f" (within {n_se:g} SE: undecided)" + resolving(
-            se, abs(effect) if size is None else size, scale, n_se)
+        text += f" (within {_threshold(n_se, dof)}: undecided)" + resolving(
+            se, abs(effect) if size is None else size, scale, n_se, dof)
     return Check(claim, holds, text)
 
 
@@ -175,19 +230,23 @@ def combined_se(*errors: float) -> float:
 
 
 def against_paper(claim: str, ours: float, se: float, paper: float, paper_se: float,
-                  detail: str, *, scale: Scale | None = None, n_se: float = N_SE) -> Check:
+                  detail: str, *, scale: Scale | None = None, n_se: float = N_SE,
+                  dof: float | None = None) -> Check:
     """Is our number consistent with the paper's ``paper +- paper_se``? It *fails* when
-    they differ by more than ``n_se`` combined standard errors and is otherwise undecided
-    (agreement within errors is not proof); never holds."""
+    they differ by more than ``critical(dof)`` combined standard errors (``dof``: of our
+    error, by default ``scale.samples - 1``) and is otherwise undecided (agreement within
+    errors is not proof); never holds."""
+    dof = _dof(dof, scale)
     diff = float(ours) - float(paper)
     err = combined_se(se, paper_se)
-    differs = decide(abs(diff), err, n_se)
+    differs = decide(abs(diff), err, n_se, dof)
     text = (f"{detail}; ours {fmt(ours, se, 4)} vs paper {fmt(paper, paper_se, 4)}: "
             f"difference {fmt(diff, err)}")
     if differs:
-        return Check(claim, False, text + f" (beyond {n_se:g} SE: disagrees)")
-    return Check(claim, None, text + f" (within {n_se:g} SE: consistent, undecided)"
-                 + resolving(se, abs(diff) if abs(diff) > 0 else paper_se, scale, n_se))
+        return Check(claim, False, text + f" (beyond {_threshold(n_se, dof)}: disagrees)")
+    return Check(claim, None, text + f" (within {_threshold(n_se, dof)}: consistent, "
+                 "undecided)" + resolving(se, abs(diff) if abs(diff) > 0 else paper_se,
+                                          scale, n_se, dof))
 
 
 @dataclass(frozen=True)
@@ -476,14 +535,17 @@ def slope_with_error(x, y, sem=None) -> tuple[float, float]:
 
 
 def trend_check(claim: str, x, y, sem, sign: int, detail: str, *,
-                scale: Scale | None = None, size: float | None = None) -> Check:
+                scale: Scale | None = None, size: float | None = None,
+                dof: float | None = None) -> Check:
     """Does ``y`` rise (``sign = +1``) or fall (``-1``) with ``x``? :func:`significance` of
     ``sign * slope`` (weighted by ``sem`` when given): holds when the slope has that sign by
-    more than two standard errors, fails when it has the other sign by more than two, and
-    is undecided in between, or without an error estimate."""
+    more than the threshold (:func:`critical`; ``dof`` by default that of each ``sem``,
+    ``scale.samples - 1``), fails when it has the other sign by more, and is undecided in
+    between, or without an error estimate."""
     slope, se = slope_with_error(x, y, sem)
     return significance(claim, sign * slope, se,
-                        f"{detail}; slope {fmt(slope)} +- {fmt(se)}", scale=scale, size=size)
+                        f"{detail}; slope {fmt(slope)} +- {fmt(se)}", scale=scale, size=size,
+                        dof=dof)
 
 
 def shrunk(params: dict, paper: dict) -> list[str]:
