@@ -7,7 +7,7 @@ import vertexmix as vm
 from vertexmix.build import assign_types, hexagonal_tissue, random_tissue
 from vertexmix.energy import EnergyKernelInputs, accumulate_forces
 from vertexmix.geometry import cell_areas_perimeters, regular_polygon_shape_index, shape_indices
-from vertexmix.topology import T1_NEW_LENGTH_FACTOR, apply_t1s, t1_at_edge
+from vertexmix.topology import T1_NEW_LENGTH_FACTOR, apply_t1s, t1_at_edge, t1_cells, t1_pass
 
 
 def numerical_forces(tissue, model, h=1e-6):
@@ -157,6 +157,39 @@ def test_forces_after_t1s_equal_a_full_recomputation():
     assert sim.t1_count == done
     assert np.array_equal(sim.tissue.cell_vertices, reference.cell_vertices)
     assert np.allclose(sim.tissue.positions, expected, atol=1e-12, rtol=0)
+
+
+def _pass(tissue, code, held, n_held, history, flip_limit):
+    """One :func:`t1_pass` on the single short edge ``code``, no force patching."""
+    model = vm.VertexModel()
+    p = EnergyKernelInputs(tissue, model)
+    return t1_pass(np.array([code]), 1, tissue.positions, tissue.cell_vertices,
+                   tissue.cell_nverts, tissue.vertex_cells, tissue.box, 0.06,
+                   np.full(tissue.n_cells, -1), 0, None, tissue.cell_types, p.cell_a0,
+                   p.cell_p0, p.ka, p.kp, p.gamma, held, n_held, history, 0, flip_limit)
+
+
+def test_the_t1_driver_holds_flip_flops_and_skips_edges_at_held_ones():
+    tissue = random_tissue(36, seed=2)
+    ms = tissue.cell_vertices.shape[1]
+    stamps = np.full(tissue.n_cells, -1)
+    code = next(c * ms + k for c in range(tissue.n_cells) for k in range(tissue.cell_nverts[c])
+                if t1_cells(c * ms + k, tissue.cell_vertices, tissue.cell_nverts,
+                            tissue.vertex_cells, stamps, 0)[0] >= 0)
+    i, j = t1_cells(code, tissue.cell_vertices, tissue.cell_nverts, tissue.vertex_cells,
+                    stamps, 0)[4:]
+    history = np.zeros((4, 5), dtype=np.int64)
+    # beyond the flip limit: not done, the edge is handed back to be held
+    t = tissue.copy()
+    held = np.full((2, 2), -1, dtype=np.int64)
+    assert _pass(t, code, held, 0, history.copy(), 0) == (0, 1, 1)
+    assert tuple(held[0]) == (i, j)
+    assert np.array_equal(t.cell_vertices, tissue.cell_vertices)
+    # an edge that touches a held edge is skipped, before any counting
+    assert _pass(t, code, held, 1, history.copy(), 5) == (0, 1, 0)
+    # within the limit it is done and counted
+    assert _pass(t, code, held, 0, history, 5) == (1, 0, 1)
+    assert history[0, 4] == 1 and not np.array_equal(t.cell_vertices, tissue.cell_vertices)
 
 
 def test_same_seed_same_trajectory_bit_for_bit():

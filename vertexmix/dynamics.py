@@ -26,12 +26,12 @@ from dataclasses import dataclass
 import numba as nb
 import numpy as np
 
-from .energy import EnergyKernelInputs, accumulate_forces, add_cell_forces
+from .energy import EnergyKernelInputs, accumulate_forces
 from .geometry import wrap
 from .model import VertexModel
 from .schema import check_fields, param
 from .tissue import Tissue
-from .topology import T1_NEW_LENGTH_FACTOR, shortest_first, t1_cells, t1_execute
+from .topology import T1_NEW_LENGTH_FACTOR, t1_pass
 from .validate import count
 
 
@@ -120,7 +120,8 @@ def brownian_steps(
     noise = math.sqrt(2.0 * mu * temperature * dt)
     new_length = T1_NEW_LENGTH_FACTOR * l_c
     nv = positions.shape[0]
-    four = np.empty(4, dtype=np.int64)
+    no_held = np.empty((0, 2), dtype=np.int64)
+    no_history = np.empty((0, 5), dtype=np.int64)
     t1_done = 0
     for s in range(n_steps):
         _, n_short, bad = accumulate_forces(
@@ -129,24 +130,12 @@ def brownian_steps(
         )
         if bad >= 0:
             return s, t1_done, bad
-        shortest_first(candidates, n_short, positions, cell_vertices, cell_nverts, box)
-        for m in range(n_short):
-            u, d, left, right, i, j = t1_cells(candidates[m], cell_vertices, cell_nverts,
-                                               vertex_cells, stamps, step0 + s)
-            if u < 0:
-                continue
-            four[0], four[1], four[2], four[3] = u, d, left, right
-            add_cell_forces(four, -1.0, positions, cell_vertices, cell_nverts, vertex_cells,
-                            cell_types, cell_a0, cell_p0, ka, kp, gamma, box, forces, 0.0,
-                            candidates)
-            if t1_execute(u, d, left, right, i, j, positions, cell_vertices, cell_nverts,
-                          vertex_cells, box, new_length):
-                t1_done += 1
-                for q in range(4):
-                    stamps[four[q]] = step0 + s
-            add_cell_forces(four, 1.0, positions, cell_vertices, cell_nverts, vertex_cells,
-                            cell_types, cell_a0, cell_p0, ka, kp, gamma, box, forces, 0.0,
-                            candidates)
+        done, _, _ = t1_pass(
+            candidates, n_short, positions, cell_vertices, cell_nverts, vertex_cells, box,
+            new_length, stamps, step0 + s, forces, cell_types, cell_a0, cell_p0, ka, kp, gamma,
+            no_held, 0, no_history, 0, 0,
+        )
+        t1_done += done
         step = mu * dt
         if noise > 0.0:
             for v in range(nv):

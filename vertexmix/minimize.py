@@ -4,7 +4,9 @@ FIRE (Bitzek, Koskinen, Gaehler, Moseler, Gumbsch, PRL 97, 170201 (2006)) is dam
 molecular dynamics (unit vertex masses) with velocity mixing. One step, in order:
 
 1. forces ``F = -dE/dr`` at the current positions (T1s on edges shorter than ``l_c``
-   are done first, then forces recomputed; a T1 zeroes all velocities);
+   are done first, shortest edge first, by the driver of the Brownian dynamics,
+   :func:`vertexmix.topology.t1_pass`; then forces are recomputed; a T1 zeroes all
+   velocities);
 2. ``P = F . v``; ``v <- (1 - alpha) v + alpha |v| F_hat``;
 3. if ``P > 0`` for more than ``n_min`` steps in a row: ``dt <- min(f_inc dt, dt_max)``,
    ``alpha <- f_alpha alpha``; if ``P <= 0``: ``dt <- f_dec dt``, ``v <- 0``,
@@ -59,7 +61,7 @@ from .errors import ConfigError, SimulationError
 from .geometry import edge_vector, wrap
 from .model import _number
 from .tissue import Tissue
-from .topology import T1_NEW_LENGTH_FACTOR, t1_cells, t1_execute
+from .topology import T1_NEW_LENGTH_FACTOR, t1_pass
 
 ZERO_LENGTH = 1e-12
 """Length used for a held edge asked to be 0 (the 4-fold vertex), in units of sqrt(<A0>)."""
@@ -158,36 +160,6 @@ class MinimizeResult:
 
 
 @nb.njit(cache=True)
-def _touches_held(candidate, cell_vertices, cell_nverts, held, n_held):
-    """Whether the short edge ``candidate`` shares a vertex with a held edge."""
-    max_sides = cell_vertices.shape[1]
-    c = candidate // max_sides
-    k = candidate % max_sides
-    a = cell_vertices[c, k]
-    b = cell_vertices[c, (k + 1) % cell_nverts[c]]
-    for h in range(n_held):
-        if a == held[h, 0] or a == held[h, 1] or b == held[h, 0] or b == held[h, 1]:
-            return True
-    return False
-
-
-@nb.njit(cache=True)
-def _count_t1(history, n_hist, four):
-    """Count a T1 on the sorted cell quadruple ``four`` in ``history`` (rows: four cells
-    and a count); returns ``(count including this one, n_hist)``."""
-    for h in range(n_hist):
-        if (history[h, 0] == four[0] and history[h, 1] == four[1]
-                and history[h, 2] == four[2] and history[h, 3] == four[3]):
-            history[h, 4] += 1
-            return history[h, 4], n_hist
-    if n_hist < history.shape[0]:
-        history[n_hist, :4] = four
-        history[n_hist, 4] = 1
-        n_hist += 1
-    return 1, n_hist
-
-
-@nb.njit(cache=True)
 def _hold(held, held_len, hstate, h, i, j, length, positions, box):
     """Make edge ``(i, j)`` held edge ``h`` at ``length``: its midpoint and orientation
     from the current positions, zero generalised velocity."""
@@ -215,39 +187,6 @@ def _place_held(positions, held, held_len, hstate, n_held, box):
         positions[i, 1] = wrap(hstate[h, 1] - half_l * cy, box[1])
         positions[j, 0] = wrap(hstate[h, 0] + half_l * cx, box[0])
         positions[j, 1] = wrap(hstate[h, 1] + half_l * cy, box[1])
-
-
-@nb.njit(cache=True)
-def _fire_t1s(candidates, n_short, positions, cell_vertices, cell_nverts, vertex_cells, box,
-              new_length, stamps, step, held, held_len, hstate, n_held, history, n_hist):
-    """The T1s of one FIRE step (as :func:`vertexmix.topology.apply_t1s`), skipping short
-    edges that touch a held edge. A T1 on four cells that already did one in this
-    minimization (a flip-flop) is not done: the edge is held at :data:`ZERO_LENGTH`, the
-    four-fold vertex, instead. Returns ``(t1s, n_held, n_hist)``."""
-    done = 0
-    four = np.empty(4, dtype=np.int64)
-    for m in range(n_short):
-        if _touches_held(candidates[m], cell_vertices, cell_nverts, held, n_held):
-            continue
-        u, d, left, right, i, j = t1_cells(candidates[m], cell_vertices, cell_nverts,
-                                           vertex_cells, stamps, step)
-        if u < 0:
-            continue
-        four[0], four[1], four[2], four[3] = u, d, left, right
-        four.sort()
-        count, n_hist = _count_t1(history, n_hist, four)
-        if count > FLIP_LIMIT and n_held < held.shape[0]:
-            _hold(held, held_len, hstate, n_held, i, j, ZERO_LENGTH, positions, box)
-            n_held += 1
-            continue
-        if t1_execute(u, d, left, right, i, j, positions, cell_vertices, cell_nverts,
-                      vertex_cells, box, new_length):
-            stamps[u] = step
-            stamps[d] = step
-            stamps[left] = step
-            stamps[right] = step
-            done += 1
-    return done, n_held, n_hist
 
 
 @nb.njit(cache=True)
@@ -290,9 +229,13 @@ def fire_kernel(
             return energy, np.inf, step, t1_done, bad, n_held, False
         if n_short > 0:
             before = n_held
-            done, n_held, n_hist = _fire_t1s(
+            done, n_held, n_hist = t1_pass(
                 candidates, n_short, positions, cell_vertices, cell_nverts, vertex_cells, box,
-                new_length, stamps, step, held, held_len, hstate, n_held, history, n_hist)
+                new_length, stamps, step, None, cell_types, cell_a0, cell_p0, ka, kp, gamma,
+                held, n_held, history, n_hist, FLIP_LIMIT)
+            for h in range(before, n_held):  # flip-flops: held as four-fold vertices
+                _hold(held, held_len, hstate, h, held[h, 0], held[h, 1], ZERO_LENGTH,
+                      positions, box)
             if done > 0 or n_held > before:
                 t1_done += done
                 _place_held(positions, held, held_len, hstate, n_held, box)  # new four-folds

@@ -26,6 +26,8 @@ free boundary, and when any of the four cells took part in another T1 in the sam
 first, so which of two such T1s is done does not depend on how cells and vertices are
 numbered, up to exact ties (two candidates of exactly equal length, as in a symmetric start
 such as a hexagonal tissue, are ordered by their numbering), and a step is deterministic.
+One driver, :func:`t1_pass`, does this for the Brownian dynamics (patching the forces), for
+FIRE (with held edges and the flip-flop limit) and for :func:`apply_t1s`.
 """
 
 from __future__ import annotations
@@ -33,6 +35,7 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
+from .energy import add_cell_forces
 from .geometry import edge_vector, other_cell, signed_area, third_cell, wrap
 
 T1_NEW_LENGTH_FACTOR = 1.5
@@ -177,20 +180,78 @@ def shortest_first(candidates, n_candidates, positions, cell_vertices, cell_nver
 
 
 @nb.njit(cache=True)
-def apply_t1s(
+def _touches_held(candidate, cell_vertices, cell_nverts, held, n_held):
+    """Whether the short edge ``candidate`` shares a vertex with one of ``held[:n_held]``."""
+    max_sides = cell_vertices.shape[1]
+    c = candidate // max_sides
+    k = candidate % max_sides
+    a = cell_vertices[c, k]
+    b = cell_vertices[c, (k + 1) % cell_nverts[c]]
+    for h in range(n_held):
+        if a == held[h, 0] or a == held[h, 1] or b == held[h, 0] or b == held[h, 1]:
+            return True
+    return False
+
+
+@nb.njit(cache=True)
+def _count_t1(history, n_hist, four):
+    """Count a T1 on the sorted cell quadruple ``four`` in ``history`` (rows: four cells
+    and a count); returns ``(count including this one, n_hist)``."""
+    for h in range(n_hist):
+        if (history[h, 0] == four[0] and history[h, 1] == four[1]
+                and history[h, 2] == four[2] and history[h, 3] == four[3]):
+            history[h, 4] += 1
+            return history[h, 4], n_hist
+    if n_hist < history.shape[0]:
+        history[n_hist, :4] = four
+        history[n_hist, 4] = 1
+        n_hist += 1
+    return 1, n_hist
+
+
+@nb.njit(cache=True)
+def t1_pass(
     candidates, n_candidates, positions, cell_vertices, cell_nverts, vertex_cells, box,
-    new_length, stamps, step,
+    new_length, stamps, step, forces, cell_types, cell_a0, cell_p0, ka, kp, gamma,
+    held, n_held, history, n_hist, flip_limit,
 ):
-    """Do the allowed T1s on the listed short edges, in order, and return how many were
-    done. ``stamps[cell] == step`` marks cells already touched in this step. The list is
-    put in order first (:func:`shortest_first`)."""
+    """The T1s of one step on the listed short edges; returns ``(done, n_held, n_hist)``.
+
+    The list is put in order first (:func:`shortest_first`); ``stamps[cell] == step``
+    marks cells already touched in this step. With ``forces`` an array, the force
+    contributions of the four cells of each T1 are subtracted before it and added back
+    after (:func:`vertexmix.energy.add_cell_forces` with the model arrays ``cell_types``
+    ... ``gamma``), so ``forces`` are those of the new topology; with ``forces = None``
+    they are left alone. Short edges that share a vertex with a held edge
+    ``held[:n_held]`` are skipped. With ``history`` of at least one row, T1s are counted
+    per four cells (``history[:n_hist]``: four sorted cells and a count); a T1 beyond
+    ``flip_limit`` on the same four cells is not done and its edge is appended to
+    ``held`` instead (while rows are free), for the caller to hold as a four-fold vertex.
+    """
     shortest_first(candidates, n_candidates, positions, cell_vertices, cell_nverts, box)
     done = 0
+    four = np.empty(4, dtype=np.int64)
     for m in range(n_candidates):
+        if n_held > 0 and _touches_held(candidates[m], cell_vertices, cell_nverts, held,
+                                        n_held):
+            continue
         u, d, left, right, i, j = t1_cells(candidates[m], cell_vertices, cell_nverts,
                                            vertex_cells, stamps, step)
         if u < 0:
             continue
+        four[0], four[1], four[2], four[3] = u, d, left, right
+        if history.shape[0] > 0:
+            four.sort()
+            count, n_hist = _count_t1(history, n_hist, four)
+            if count > flip_limit and n_held < held.shape[0]:
+                held[n_held, 0] = i
+                held[n_held, 1] = j
+                n_held += 1
+                continue
+        if forces is not None:
+            add_cell_forces(four, -1.0, positions, cell_vertices, cell_nverts, vertex_cells,
+                            cell_types, cell_a0, cell_p0, ka, kp, gamma, box, forces, 0.0,
+                            candidates)
         if t1_execute(u, d, left, right, i, j, positions, cell_vertices, cell_nverts,
                       vertex_cells, box, new_length):
             stamps[u] = step
@@ -198,6 +259,27 @@ def apply_t1s(
             stamps[left] = step
             stamps[right] = step
             done += 1
+        if forces is not None:
+            add_cell_forces(four, 1.0, positions, cell_vertices, cell_nverts, vertex_cells,
+                            cell_types, cell_a0, cell_p0, ka, kp, gamma, box, forces, 0.0,
+                            candidates)
+    return done, n_held, n_hist
+
+
+@nb.njit(cache=True)
+def apply_t1s(
+    candidates, n_candidates, positions, cell_vertices, cell_nverts, vertex_cells, box,
+    new_length, stamps, step,
+):
+    """:func:`t1_pass` without force patching, held edges or flip-flop counting; returns
+    how many T1s were done."""
+    no_cells = np.empty(0, dtype=np.int32)
+    no_model = np.empty(0)
+    done, _, _ = t1_pass(
+        candidates, n_candidates, positions, cell_vertices, cell_nverts, vertex_cells, box,
+        new_length, stamps, step, None, no_cells, no_model, no_model, 0.0, 0.0, 0.0,
+        np.empty((0, 2), dtype=np.int64), 0, np.empty((0, 5), dtype=np.int64), 0, 0,
+    )
     return done
 
 
