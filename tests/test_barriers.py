@@ -130,13 +130,29 @@ def test_an_inverted_cell_is_an_error_not_an_absent_class():
 
 
 def test_fig5c_correlation_and_its_error():
-    from vertexmix.studies.t1_barriers import correlation
+    from vertexmix.studies.t1_barriers import correlation, correlation_check
 
     x = [0.0, 0.01, 0.02, 0.03]
+    # exact points: only r's own sampling error remains, 1 / sqrt(n - 3) in z = atanh r
     r, se = correlation(x, [1.0, 2.0, 3.0, 4.0], [0, 0, 0, 0], [0, 0, 0, 0])
-    assert r == pytest.approx(1.0) and se == pytest.approx(0.0, abs=1e-12)
-    r, se = correlation(x, [4.0, 3.0, 2.0, 1.0], [1e-3] * 4, [0.1] * 4)
-    assert r == pytest.approx(-1.0) and 0.0 < se < 0.5
+    assert r == pytest.approx(1.0) and se == pytest.approx(1.0)
+    x8 = np.linspace(0.0, 0.07, 8)
+    r, se = correlation(x8, -x8 + 0.001 * np.sin(40 * x8), [1e-4] * 8, [1e-4] * 8)
+    assert r < -0.99 and se > 1.0 / np.sqrt(5)
+    assert correlation_check("c", r, se, 8, "").holds is False
     r, se = correlation(x, [1.0, 2.0, 3.0, 4.0], [0.02] * 4, [5.0] * 4)  # errors swamp it
-    assert se > 0.3
+    assert se > 1.2  # redraw spread on top of 1 / sqrt(n - 3) = 1
     assert np.isnan(correlation([0.0, 1.0], [0.0, 1.0], [0, 0], [0, 0])[0])
+    # three points with r = 0.5 and tiny error bars: r's own error is undefined (Pearson
+    # p = 0.67), so the check is undecided whatever the error bars
+    x3, y3 = [0.04, 0.08, 0.12], [0.010, 0.0095, 0.0105]
+    r, se = correlation(x3, y3, [1e-6] * 3, [1e-6] * 3)
+    assert r == pytest.approx(0.5) and np.isnan(se)
+    c = correlation_check("c", r, se, 3, "")
+    assert c.holds is None and "at least 4 Deltas" in c.detail
+    # four exact points with r = 0.56: z = 0.64 against SE 1: undecided, and it names the
+    # number of Deltas that would resolve it (2 / sqrt(n - 3) < 0.64: n >= 13)
+    x4, y4 = [0.0, 1.0, 2.0, 3.0], [0.0, 2.0, 0.0, 2.0 + 2.0 / 3.0]
+    r, se = correlation(x4, y4, [1e-9] * 4, [1e-9] * 4)
+    c = correlation_check("c", r, se, 4, "")
+    assert c.holds is None and "about 13 Deltas (now 4)" in c.detail

@@ -17,7 +17,17 @@ Fig. 5c: ``delta E_b(Delta)`` at ``s_av = 3.85`` against the demixing relative t
 state, ``DP_f(Delta) - dp_random``, read from the shape-mixtures study's table
 (``OUT/shape-mixtures/summary.csv``, run it first with the same ``--out`` and scale) and
 interpolated linearly to the barrier Deltas (Table S1 and S4 use different Delta grids);
-their Pearson correlation with a standard error from redrawing both within their errors.
+their Pearson correlation ``r``, decided on Fisher's ``z = atanh r``, whose standard error
+combines r's own sampling error ``1 / sqrt(n - 3)`` over the ``n`` Deltas with the spread of
+``z`` over redraws of the points within their error bars: undefined, hence undecided, for
+``n <= 3``.
+
+Table S4's "Ensembles 250" is read as 250 edges per class and point (``edges``), taken
+from as few random tissues as hold them (at paper scale every edge of the class in a
+tissue, a few to about 20 per tissue of N = 80; ``per_tissue`` caps that). Were it 250
+tissues, the paper's errors would rest on many more independent samples than ours. The
+errors are cluster-robust over tissues (:class:`vertexmix.barriers.ClassSample`), so the
+unit of every resolving scale is tissues, with ``tissues - 1`` degrees of freedom.
 
 The paper: barriers grow with |Delta_s|; stiffer clusters are harder to invade
 (``delta E_b > 0``), most at low s_av; large-cell clusters are harder to invade, with a
@@ -29,6 +39,7 @@ from __future__ import annotations
 import numpy as np
 
 from .base import (
+    N_SE,
     Check,
     Context,
     Scale,
@@ -73,23 +84,21 @@ def compute(ctx: Context) -> list[Check]:
     shape = []
     for s in p["s_av"]:
         for d in p["delta"]:
-            r = br.differential_barrier(s, d, n_edges=p["edges"], ka=p["ka_delta"], **kw)
             model = VertexModel.bidisperse(s, d, ka=p["ka_delta"])
-            shape.append({"s_av": s, **r, **TABLE_ANNEAL.as_dict(model)})
+            # Delta_s = s0[minority] - s0[majority] = +Delta for minority type 1 if delta > 0
+            plus, minus = ("00|01", "11|01") if d >= 0 else ("11|01", "00|01")
+            shape.append({"s_av": s, "delta": d, "role": "end",
+                          **_asymmetry(model, plus, minus, ("plus", "minus"), p["edges"], kw),
+                          **TABLE_ANNEAL.as_dict(model)})
     area = []
     for s in p["s0_area"]:
         for a in p["alpha"]:
             m = VertexModel.bidisperse(s, 0.0, a, ka=p["ka_alpha"])
-            big = br.sample_class(m, "00|01", p["edges"], **kw)  # large cell invades small
-            small = br.sample_class(m, "11|01", p["edges"], **kw)  # small invades large
-            area.append({"s0": s, "alpha": a, "eb_large_cluster": small.mean,
-                         "se_large_cluster": small.se, "eb_small_cluster": big.mean,
-                         "se_small_cluster": big.se, "delta_eb": small.mean - big.mean,
-                         "se": float(np.hypot(small.se, big.se)),
-                         "n_converged": int(small.barriers.size + big.barriers.size),
-                         "n_profiles": len(small.profiles) + len(big.profiles),
-                         **TABLE_ANNEAL.as_dict(m),
-                         "anneal_dt_used": min(small.anneal_dt_used, big.anneal_dt_used)})
+            # 11|01: a small cell invades large ones; 00|01: a large cell invades small ones
+            area.append({"s0": s, "alpha": a,
+                         **_asymmetry(m, "11|01", "00|01", ("large_cluster", "small_cluster"),
+                                      p["edges"], kw),
+                         **TABLE_ANNEAL.as_dict(m)})
     classes = []
     for label, m in (("shape", VertexModel.bidisperse(3.85, p["classes_delta"],
                                                       ka=p["ka_delta"])),
@@ -102,6 +111,7 @@ def compute(ctx: Context) -> list[Check]:
                 continue
             classes.append({"mixture": label, "class": name, "mean": c.mean, "se": c.se,
                             "n_edges": len(c.profiles), "n_converged": int(c.barriers.size),
+                            "n_tissues": _tissues(c),
                             **TABLE_ANNEAL.as_dict(m), "anneal_dt_used": c.anneal_dt_used})
     ctx.table("shape_barriers", shape)
     ctx.table("area_barriers", area)
@@ -114,7 +124,33 @@ def compute(ctx: Context) -> list[Check]:
                      f"({100 * n_ok / max(1, n_all):.1f}%; max |F| < 1e-13 or its rounding "
                      "floor, or the energy stall criterion); the others are left out of "
                      "the means")
-    return _checks(shape, area, corr, Scale(p["n_cells"], p["edges"], unit="edges"))
+    ctx.notes.append(f"Table S4's 'Ensembles 250' read as 250 edges per class and point "
+                     f"(here {p['edges']}, at most {p.get('per_tissue') or 'all'} per tissue); "
+                     "errors are over tissues (column n_tissues), so are the resolving scales")
+    return _checks(shape, area, corr, p["n_cells"])
+
+
+def _tissues(sample) -> int:
+    """How many tissues gave converged barriers to ``sample`` (a ClassSample)."""
+    return int(np.unique(sample.tissues).size)
+
+
+def _asymmetry(model, hard: str, easy: str, keys: tuple[str, str], n_edges: int,
+               kw: dict) -> dict:
+    """``delta E_b = E_b(hard) - E_b(easy)`` of two 3:1 classes sampled with
+    :func:`vertexmix.barriers.sample_class`, their means and errors under
+    ``eb_<key>, se_<key>``, and ``n_tissues``, the fewer tissues of the two (the error of
+    ``delta_eb`` gets ``n_tissues - 1`` degrees of freedom, a conservative choice)."""
+    from .. import barriers as br
+
+    h = br.sample_class(model, hard, n_edges, **kw)
+    e = br.sample_class(model, easy, n_edges, **kw)
+    return {f"eb_{keys[0]}": h.mean, f"se_{keys[0]}": h.se, f"eb_{keys[1]}": e.mean,
+            f"se_{keys[1]}": e.se, "delta_eb": h.mean - e.mean,
+            "se": float(np.hypot(h.se, e.se)), "n_tissues": min(_tissues(h), _tissues(e)),
+            "n_converged": int(h.barriers.size + e.barriers.size),
+            "n_profiles": len(h.profiles) + len(e.profiles),
+            "anneal_dt_used": min(h.anneal_dt_used, e.anneal_dt_used)}
 
 
 def dp_excess_table(ctx: Context) -> list[dict] | None:
@@ -133,21 +169,31 @@ def dp_excess_table(ctx: Context) -> list[dict] | None:
              "dp_excess_sem": float(r["dp_excess_sem"])} for r in rows]
 
 
+R_MAX = 1.0 - 1e-12
+"""|r| is clipped to this before ``atanh`` (a perfect correlation gives a large, finite z)."""
+
+
 def correlation(x, y, x_se, y_se, *, draws: int = MC_DRAWS, seed: int = 0
                 ) -> tuple[float, float]:
-    """Pearson ``r`` of the points ``(x, y)`` and its standard error: the spread of ``r``
-    over ``draws`` redraws of every point within its Gaussian errors (NaN below 3 points)."""
+    """Pearson ``r`` of the ``n`` points ``(x, y)`` and the standard error of Fisher's
+    ``z = atanh r``: ``sqrt(1 / (n - 3) + var z)``, r's sampling error for ``n`` points
+    (normal in z) combined with the variance of z over ``draws`` redraws of every point
+    within its Gaussian errors. ``r`` is NaN below 3 points, the error NaN below 4
+    (``1 / (n - 3)`` undefined: undecided)."""
     x, y = np.asarray(x, float), np.asarray(y, float)
     if x.size < 3 or np.ptp(x) == 0 or np.ptp(y) == 0:
         return float("nan"), float("nan")
     r = float(np.corrcoef(x, y)[0, 1])
+    if x.size <= 3:
+        return r, float("nan")
     rng = np.random.default_rng(seed)
     xs = x + rng.standard_normal((draws, x.size)) * np.nan_to_num(np.asarray(x_se, float))
     ys = y + rng.standard_normal((draws, y.size)) * np.nan_to_num(np.asarray(y_se, float))
     xc = xs - xs.mean(axis=1, keepdims=True)
     yc = ys - ys.mean(axis=1, keepdims=True)
     rs = (xc * yc).sum(axis=1) / np.sqrt((xc**2).sum(axis=1) * (yc**2).sum(axis=1))
-    return r, float(np.nanstd(rs, ddof=1))
+    z_draws = np.arctanh(np.clip(rs, -R_MAX, R_MAX))
+    return r, float(np.sqrt(1.0 / (x.size - 3) + np.nanvar(z_draws, ddof=1)))
 
 
 def _fig5c(ctx: Context, shape: list[dict]) -> dict | None:
@@ -189,10 +235,11 @@ def _fig5c(ctx: Context, shape: list[dict]) -> dict | None:
     h1, l1 = ax.get_legend_handles_labels()
     h2, l2 = tw.get_legend_handles_labels()
     ax.legend(h1 + h2, l1 + l2, fontsize=6, loc="upper left")
-    ax.set_title(f"Fig. 5c: correlation r = {fmt(r, r_se)} over {len(rows)} Deltas", fontsize=9)
+    ax.set_title(f"Fig. 5c: correlation r = {fmt(r)} (SE of atanh r: {fmt(r_se)}) over "
+                 f"{len(rows)} Deltas", fontsize=9)
     fig.tight_layout()
     ctx.figure(fig, "fig5c")
-    return {"r": r, "r_se": r_se, "n": len(rows), "rows": rows}
+    return {"r": r, "z_se": r_se, "n": len(rows), "rows": rows}
 
 
 def _plot(ctx, shape, area, classes) -> None:
@@ -242,7 +289,12 @@ def _plot(ctx, shape, area, classes) -> None:
     ctx.figure(fig, "t1_barriers")
 
 
-def _checks(shape, area, corr, scale: Scale) -> list[Check]:
+def _scale(n_cells: int, *rows: dict) -> Scale:
+    """The scale of an error over the tissues of ``rows`` (the fewest of them)."""
+    return Scale(n_cells, min(int(r["n_tissues"]) for r in rows), unit="tissues")
+
+
+def _checks(shape, area, corr, n_cells: int) -> list[Check]:
     d_max = max(r["delta"] for r in shape)
     top = [r for r in shape if r["delta"] == d_max]
     s_lo, s_hi = min(r["s_av"] for r in shape), max(r["s_av"] for r in shape)
@@ -258,26 +310,26 @@ def _checks(shape, area, corr, scale: Scale) -> list[Check]:
         every(f"stiffer clusters are harder to invade: delta E_b > 0 at Delta = {d_max:g} for "
               "every s_av",
               [significance(f"s_av {r['s_av']:g}", r["delta_eb"], r["se"], "delta E_b",
-                            scale=scale) for r in top]),
+                            scale=_scale(n_cells, r)) for r in top]),
         trend_check("barriers grow with |Delta_s|", [r["delta"] for r in shape], mean_eb,
                     mean_se, +1, "mean of E_b(+Delta) and E_b(-Delta) on Delta, every s_av",
-                    scale=scale),
+                    scale=_scale(n_cells, *shape)),
         significance("the asymmetry is largest at low s_av (near jamming)",
                      lo["delta_eb"] - hi["delta_eb"], combined_se(lo["se"], hi["se"]),
                      f"delta E_b(Delta = {d_max:g}): s_av {s_lo:g}: "
                      f"{fmt(lo['delta_eb'], lo['se'])}, s_av {s_hi:g}: "
-                     f"{fmt(hi['delta_eb'], hi['se'])}", scale=scale)
+                     f"{fmt(hi['delta_eb'], hi['se'])}", scale=_scale(n_cells, lo, hi))
         if s_lo != s_hi else Check("the asymmetry is largest at low s_av (near jamming)", None,
                                    "one s_av only"),
         every(f"large-cell clusters are harder to invade: delta E_b(alpha = {a_max:g}) > 0",
               [significance(f"s0 {r['s0']:g}", r["delta_eb"], r["se"], "delta E_b",
-                            scale=scale) for r in atop]),
+                            scale=_scale(n_cells, r)) for r in atop]),
         significance("area delta E_b is much smaller than shape delta E_b (s0 = 3.85)",
                      abs(mid["delta_eb"]) - abs(amid["delta_eb"]),
                      combined_se(mid["se"], amid["se"]),
                      f"|delta E_b| shape (Delta {d_max:g}) {fmt(abs(mid['delta_eb']), mid['se'])}"
                      f" vs area (alpha {a_max:g}) {fmt(abs(amid['delta_eb']), amid['se'])}",
-                     scale=scale),
+                     scale=_scale(n_cells, mid, amid)),
     ]
     claim = "Fig. 5c: delta E_b(Delta) and DP_f(Delta) - dp_random are positively correlated"
     if corr is None:
@@ -285,10 +337,26 @@ def _checks(shape, area, corr, scale: Scale) -> list[Check]:
     else:
         listing = ", ".join(f"{q['delta']:g}: dE_b {fmt(q['delta_eb'], q['delta_eb_se'])}, "
                             f"DP {fmt(q['dp_excess'], q['dp_excess_sem'])}" for q in corr["rows"])
-        out.append(significance(claim, corr["r"], corr["r_se"],
-                                f"Pearson r over {corr['n']} Deltas ({listing})",
-                                scale=scale))
+        out.append(correlation_check(claim, corr["r"], corr["z_se"], corr["n"], listing))
     return out
+
+
+def correlation_check(claim: str, r: float, z_se: float, n: int, listing: str) -> Check:
+    """:func:`significance` of Fisher's ``z = atanh r`` with its error from
+    :func:`correlation` (normal in z, no further degrees of freedom); undecided below 4
+    points, and then it names how many points would resolve the present ``r``."""
+    z = float(np.arctanh(np.clip(r, -R_MAX, R_MAX))) if np.isfinite(r) else float("nan")
+    c = significance(claim, z, z_se, f"Pearson r = {fmt(r)} over {n} Deltas, Fisher z = "
+                     f"atanh r (SE sqrt(1/(n - 3) + redraw variance)) ({listing})")
+    if c.holds is not None or not np.isfinite(z):
+        return c
+    if not np.isfinite(z_se):
+        return Check(claim, None, c.detail + f"; r's own error needs at least 4 Deltas (now {n})")
+    v = z_se**2 - 1.0 / (n - 3)  # the redraw part, which more Deltas do not shrink
+    need = (z / N_SE) ** 2 - v
+    more = (f"about {int(np.ceil(3 + 1 / need))} Deltas (now {n})" if need > 0 else
+            "smaller error bars on the points first (their redraw spread alone is too large)")
+    return Check(claim, None, c.detail + f"; resolving r = {fmt(r)} needs {more}")
 
 
 STUDY = Study("t1-barriers", "Fig. 5, S8, Table S4",
