@@ -45,6 +45,17 @@ def _onset(s0, barriers) -> float:
     return float("nan")
 
 
+def tol_applied(a0_ratio: float) -> float:
+    """The force tolerance FIRE applies to the four-cell cluster at area ratio ``a0_ratio``
+    (``A0_pair / A0_ends``): the larger of ``FOUR_CELL_FIRE.tol`` (the paper's 1e-13) and
+    :func:`vertexmix.minimize.force_floor` (it grows with Ka max(A0); s0 does not enter)."""
+    from .. import barriers as br
+    from ..minimize import force_floor
+
+    model = br.four_cell_model(3.85, 3.85, a0_ratio, ka=br.FOUR_CELL_KA)
+    return max(br.FOUR_CELL_FIRE.tol, force_floor(br.four_cell_cluster(), model))
+
+
 def compute(ctx: Context) -> list[Check]:
     from .. import barriers as br
 
@@ -58,18 +69,32 @@ def compute(ctx: Context) -> list[Check]:
                 for s in p["cuts_s0"]}
     values = np.concatenate([shape.ravel(), area.ravel()]
                             + [np.asarray(v) for v in (*cut_shape.values(), *cut_area.values())])
-    ctx.notes.append(f"{int(np.isfinite(values).sum())} of {values.size} four-cell barriers "
-                     "converged (max |F| < 1e-13 or its rounding floor, 1.4e-11 at Ka = 1000); "
-                     "the others are NaN and left out of the checks")
-    ctx.table("shape_map", [{"s0_pair": sp, "s0_ends": so, "barrier": shape[j, i]}
+    tols = [tol_applied(r) for r in ratio]
+    f = br.FOUR_CELL_FIRE
+    ctx.notes.append(
+        f"{int(np.isfinite(values).sum())} of {values.size} four-cell barriers converged: "
+        f"every minimization of the profile reached max |F| < max({f.tol:g}, rounding floor) "
+        f"(applied: {fmt(tol_applied(1.0))} at equal areas, {fmt(min(tols))} to "
+        f"{fmt(max(tols))} over the area ratios; column tol_applied) or met the energy stall "
+        f"criterion (energy change < {f.stall_de:g} over the second half of {f.max_steps:,} "
+        f"steps, every force < {f.stall_force:g}; vertexmix.minimize), which a profile "
+        "does not record, so stalls are not counted separately; the others are NaN and left "
+        "out of the checks")
+    t1 = tol_applied(1.0)
+    ctx.table("shape_map", [{"s0_pair": sp, "s0_ends": so, "barrier": shape[j, i],
+                             "tol_applied": t1}
                             for j, so in enumerate(s0) for i, sp in enumerate(s0)])
-    ctx.table("area_map", [{"a0_pair_over_ends": r, "s0": s, "barrier": area[j, i]}
-                           for j, s in enumerate(s0) for i, r in enumerate(ratio)])
-    ctx.table("cross_sections", [{"kind": "shape", "s0_mean": s, "disparity": d, "barrier": b}
+    ctx.table("area_map", [{"a0_pair_over_ends": r, "s0": s, "barrier": area[j, i],
+                            "tol_applied": t}
+                           for j, s in enumerate(s0)
+                           for i, (r, t) in enumerate(zip(ratio, tols, strict=True))])
+    ctx.table("cross_sections", [{"kind": "shape", "s0_mean": s, "disparity": d, "barrier": b,
+                                  "tol_applied": t1}
                                  for s, v in cut_shape.items()
                                  for d, b in zip(p["cut_disparity"], v, strict=True)]
-              + [{"kind": "area", "s0_mean": s, "disparity": r, "barrier": b}
-                 for s, v in cut_area.items() for r, b in zip(ratio, v, strict=True)])
+              + [{"kind": "area", "s0_mean": s, "disparity": r, "barrier": b,
+                  "tol_applied": t}
+                 for s, v in cut_area.items() for r, b, t in zip(ratio, v, tols, strict=True)])
     _plot(ctx, s0, ratio, shape, area, cut_shape, cut_area)
     return _checks(s0, ratio, shape, area, cut_shape, cut_area,
                    max(abs(x) for x in p["cut_disparity"]))

@@ -48,7 +48,8 @@ def compute(ctx: Context) -> list[Check]:
                 s = tension.edge_tensions(r.tissue, model).summary()
                 rows.append({"mixture": label, "state": scheme, "realization": k,
                              "energy": r.energy, "converged": r.converged,
-                             "stalled": r.stalled, "dp_after_anneal": a.dp_after,
+                             "stalled": r.stalled, "tol_applied": r.tol,
+                             "dp_after_anneal": a.dp_after,
                              **TABLE_ANNEAL.as_dict(model), "anneal_time_done": a.time,
                              "anneal_dt_used": a.dt, **s})
                 shown.setdefault(scheme, r.tissue)
@@ -57,8 +58,11 @@ def compute(ctx: Context) -> list[Check]:
         ctx.files.append(path.name)
     ctx.table("tension_summary", rows)
     n_ok = sum(bool(r["converged"]) for r in rows)
-    ctx.notes.append(f"{n_ok} of {len(rows)} FIRE minima converged; unconverged ones are "
-                     "left out of the checks")
+    n_stalled = sum(bool(r["stalled"]) for r in rows)
+    ctx.notes.append(f"{n_ok} of {len(rows)} FIRE minima converged, {n_stalled} of them by "
+                     "the energy stall criterion (vertexmix.minimize; columns stalled and "
+                     f"tol_applied: {', '.join(sorted({fmt(r['tol_applied']) for r in rows}))})"
+                     "; unconverged ones are left out of the checks")
     for label in cases:
         for scheme in ("sorted", "mixed"):
             sel = [r for r in rows if r["mixture"] == label and r["state"] == scheme
@@ -75,7 +79,9 @@ def compute(ctx: Context) -> list[Check]:
                 claim, hom - het, combined_se(het_se, hom_se),
                 f"heterotypic {fmt(het, het_se)} vs homotypic {fmt(hom, hom_se)} (type 0: "
                 f"{fmt(h0)}, type 1: {fmt(h1)}; {sum(r['n_heterotypic'] for r in sel)} "
-                "heterotypic edges; errors: standard errors over edges)",
+                "heterotypic edges; errors: standard errors over edges, a lower bound as "
+                "neighbouring edges are correlated, so the verdict takes tilings - 1 degrees "
+                "of freedom and is undecided from one tiling)",
                 scale=Scale(int(ctx.params["n_cells"]), len(sel), unit="tilings")))
     return checks
 
