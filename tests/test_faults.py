@@ -386,6 +386,7 @@ BAD_OTHER = [
     (["benchmark", "--sizes", "1e9"], "cells"),
     (["benchmark", "--sizes", "inf"], "--sizes"),
     (["benchmark", "--sizes", "2"], "--sizes"),
+    (["benchmark", "--replicas", "8"], "--replicas: batch sizes are for --backend gpu"),
 ]
 
 

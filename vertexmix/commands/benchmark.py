@@ -18,7 +18,7 @@ def register(sub) -> None:
                    help="cpu: one core, CPU time (default); gpu: a batch on the GPU, wall "
                         "time (needs numba-cuda and a CUDA GPU)")
     p.add_argument("--replicas", type=argtype(whole_number, "--replicas", lo=1), nargs="+",
-                   default=[64], metavar="B",
+                   default=None, metavar="B",
                    help="with --backend gpu: batch sizes (default 64)")
     add_json_flag(p)
     p.set_defaults(func=main)
@@ -29,9 +29,14 @@ def main(args) -> int:
 
     from .. import benchmark
     from ..build import check_cells
+    from ..errors import ConfigError
 
     if args.backend == "gpu":
+        args.replicas = args.replicas or [64]
         return _gpu(args)
+    if args.replicas is not None:
+        raise ConfigError("--replicas: batch sizes are for --backend gpu; the CPU benchmark "
+                          "runs one tissue per size")
     sizes = args.sizes or [400, 1600, 6400]
     for n in sizes:  # every size fits in memory, before the first is measured
         check_cells(n)
