@@ -5,7 +5,7 @@ import pytest
 
 import vertexmix as vm
 from vertexmix.build import assign_types, hexagonal_tissue, random_tissue
-from vertexmix.energy import EnergyKernelInputs, accumulate_forces
+from vertexmix.energy import EnergyKernelInputs, accumulate_forces, mesh_of
 from vertexmix.geometry import cell_areas_perimeters, regular_polygon_shape_index, shape_indices
 from vertexmix.topology import T1_NEW_LENGTH_FACTOR, apply_t1s, t1_at_edge, t1_cells, t1_pass
 
@@ -141,14 +141,9 @@ def test_forces_after_t1s_equal_a_full_recomputation():
     p = EnergyKernelInputs(reference, model)
     f = np.zeros_like(reference.positions)
     cand = np.empty(3 * reference.n_vertices // 2 + 1, dtype=np.int64)
-    _, n_short, _ = accumulate_forces(
-        reference.positions, reference.cell_vertices, reference.cell_nverts,
-        reference.vertex_cells, reference.cell_types, p.cell_a0, p.cell_p0, p.ka, p.kp,
-        p.gamma, reference.box, f, l_c, cand)
+    _, n_short, _ = accumulate_forces(mesh_of(reference), p.params, f, l_c, cand)
     stamps = np.full(reference.n_cells, -1, dtype=np.int64)
-    done = apply_t1s(cand, n_short, reference.positions, reference.cell_vertices,
-                     reference.cell_nverts, reference.vertex_cells, reference.box,
-                     T1_NEW_LENGTH_FACTOR * l_c, stamps, 0)
+    done = apply_t1s(cand, n_short, mesh_of(reference), T1_NEW_LENGTH_FACTOR * l_c, stamps, 0)
     assert done >= 2
     _, f = vm.energy_and_forces(reference, model)
     expected = np.mod(reference.positions + dt * f, reference.box)
@@ -163,10 +158,8 @@ def _pass(tissue, code, held, n_held, history, flip_limit):
     """One :func:`t1_pass` on the single short edge ``code``, no force patching."""
     model = vm.VertexModel()
     p = EnergyKernelInputs(tissue, model)
-    return t1_pass(np.array([code]), 1, tissue.positions, tissue.cell_vertices,
-                   tissue.cell_nverts, tissue.vertex_cells, tissue.box, 0.06,
-                   np.full(tissue.n_cells, -1), 0, None, tissue.cell_types, p.cell_a0,
-                   p.cell_p0, p.ka, p.kp, p.gamma, held, n_held, history, 0, flip_limit)
+    return t1_pass(np.array([code]), 1, mesh_of(tissue), p.params, 0.06,
+                   np.full(tissue.n_cells, -1), 0, None, held, n_held, history, 0, flip_limit)
 
 
 def test_the_t1_driver_holds_flip_flops_and_skips_edges_at_held_ones():
@@ -190,6 +183,17 @@ def test_the_t1_driver_holds_flip_flops_and_skips_edges_at_held_ones():
     # within the limit it is done and counted
     assert _pass(t, code, held, 0, history, 5) == (1, 0, 1)
     assert history[0, 4] == 1 and not np.array_equal(t.cell_vertices, tissue.cell_vertices)
+
+
+def test_the_kernels_take_bundles_and_compile_once_for_every_tissue_and_model():
+    from vertexmix.dynamics import brownian_steps
+
+    vm.Simulation(random_tissue(16, seed=1), vm.VertexModel(), vm.Brownian(), seed=1).advance(2)
+    before = list(brownian_steps.signatures)
+    model = vm.VertexModel.bidisperse(3.9, 0.2, ka=3.0, kp=0.5, gamma=0.4)
+    tissue = assign_types(random_tissue(25, seed=2), "random", seed=2)
+    vm.Simulation(tissue, model, vm.Brownian(temperature=0.0), seed=2).advance(3)
+    assert list(brownian_steps.signatures) == before
 
 
 def test_same_seed_same_trajectory_bit_for_bit():

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numba as nb
 import numpy as np
 
-from .energy import EnergyKernelInputs, accumulate_forces
+from .energy import EnergyKernelInputs, accumulate_forces, mesh_of
 from .geometry import wrap
 from .model import VertexModel
 from .schema import check_fields, param
@@ -68,11 +68,9 @@ class Brownian:
                 rng: np.random.Generator, workspace: tuple) -> tuple[int, int, int]:
         """Run :func:`brownian_steps` on ``tissue`` in place from step ``step``; returns
         ``(steps_done, t1_done, bad_cell)``."""
-        t, p = tissue, inputs
         done, t1, bad = brownian_steps(
-            t.positions, t.cell_vertices, t.cell_nverts, t.vertex_cells, t.cell_types,
-            p.cell_a0, p.cell_p0, p.ka, p.kp, p.gamma, t.box, self.dt, self.mu,
-            self.temperature, self.l_c, int(n_steps), step, rng, *workspace,
+            mesh_of(tissue), inputs.params, self.dt, self.mu, self.temperature, self.l_c,
+            int(n_steps), step, rng, *workspace,
         )
         return int(done), int(t1), int(bad)
 
@@ -109,32 +107,27 @@ Ka = 100 it fails above dt of about 0.002)."""
 
 @nb.njit(cache=True)
 def brownian_steps(
-    positions, cell_vertices, cell_nverts, vertex_cells, cell_types, cell_a0, cell_p0,
-    ka, kp, gamma, box, dt, mu, temperature, l_c, n_steps, step0, rng,
-    forces, candidates, stamps,
+    mesh, params, dt, mu, temperature, l_c, n_steps, step0, rng, forces, candidates, stamps,
 ):
-    """Advance ``n_steps`` steps in place. Returns ``(steps_done, t1_done, bad_cell)``;
+    """Advance ``n_steps`` steps of the :class:`~vertexmix.energy.Mesh` ``mesh`` in place,
+    with the model :class:`~vertexmix.energy.Params` ``params``. Returns
+    ``(steps_done, t1_done, bad_cell)``;
     ``bad_cell >= 0`` means cell ``bad_cell`` is inverted (or NaN) in the state reached
     after ``steps_done`` steps, and the arrays must be discarded. The state returned
     with ``bad_cell = -1`` has been checked."""
     noise = math.sqrt(2.0 * mu * temperature * dt)
     new_length = T1_NEW_LENGTH_FACTOR * l_c
+    positions, box = mesh.positions, mesh.box
     nv = positions.shape[0]
     no_held = np.empty((0, 2), dtype=np.int64)
     no_history = np.empty((0, 5), dtype=np.int64)
     t1_done = 0
     for s in range(n_steps):
-        _, n_short, bad = accumulate_forces(
-            positions, cell_vertices, cell_nverts, vertex_cells, cell_types, cell_a0, cell_p0,
-            ka, kp, gamma, box, forces, l_c, candidates,
-        )
+        _, n_short, bad = accumulate_forces(mesh, params, forces, l_c, candidates)
         if bad >= 0:
             return s, t1_done, bad
-        done, _, _ = t1_pass(
-            candidates, n_short, positions, cell_vertices, cell_nverts, vertex_cells, box,
-            new_length, stamps, step0 + s, forces, cell_types, cell_a0, cell_p0, ka, kp, gamma,
-            no_held, 0, no_history, 0, 0,
-        )
+        done, _, _ = t1_pass(candidates, n_short, mesh, params, new_length, stamps, step0 + s,
+                             forces, no_held, 0, no_history, 0, 0)
         t1_done += done
         step = mu * dt
         if noise > 0.0:
@@ -148,10 +141,7 @@ def brownian_steps(
                 positions[v, 0] = wrap(positions[v, 0] + step * forces[v, 0], box[0])
                 positions[v, 1] = wrap(positions[v, 1] + step * forces[v, 1], box[1])
     # check the final state too, so that no caller ever sees (or writes) an inverted cell
-    _, _, bad = accumulate_forces(
-        positions, cell_vertices, cell_nverts, vertex_cells, cell_types, cell_a0, cell_p0,
-        ka, kp, gamma, box, forces, 0.0, candidates,
-    )
+    _, _, bad = accumulate_forces(mesh, params, forces, 0.0, candidates)
     return n_steps, t1_done, bad
 
 

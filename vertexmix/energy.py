@@ -11,9 +11,15 @@ Each cell carries half of the line tension of its heterotypic edges, so the two 
 that share an edge add up to ``gamma``. One pass over cells computes everything and
 scatters the forces onto the vertices; the same pass lists the edges shorter than ``l_c``
 (T1 candidates) so the dynamics need no second sweep.
+
+The kernels take the tissue's arrays as one :class:`Mesh` and the model's as one
+:class:`Params` (NamedTuples, which numba passes as structures without copying), so that
+no call can swap two arrays or ``Ka`` and ``Kp`` by position.
 """
 
 from __future__ import annotations
+
+from typing import NamedTuple
 
 import numba as nb
 import numpy as np
@@ -21,11 +27,38 @@ import numpy as np
 from .geometry import other_cell, unwrap_cell
 
 
+class Mesh(NamedTuple):
+    """The arrays of a tissue that the kernels read and change (:mod:`vertexmix.tissue`
+    gives their shapes): views, not copies."""
+
+    positions: np.ndarray
+    cell_vertices: np.ndarray
+    cell_nverts: np.ndarray
+    vertex_cells: np.ndarray
+    cell_types: np.ndarray
+    box: np.ndarray
+
+
+def mesh_of(tissue) -> Mesh:
+    """The :class:`Mesh` of ``tissue`` (its own arrays: the kernels change them in place)."""
+    return Mesh(tissue.positions, tissue.cell_vertices, tissue.cell_nverts,
+                tissue.vertex_cells, tissue.cell_types, tissue.box)
+
+
+class Params(NamedTuple):
+    """The model as the kernels read it: preferred area ``cell_a0`` and perimeter
+    ``cell_p0`` of every cell, the stiffnesses ``ka``, ``kp`` and the line tension
+    ``gamma`` (eq. 2)."""
+
+    cell_a0: np.ndarray
+    cell_p0: np.ndarray
+    ka: float
+    kp: float
+    gamma: float
+
+
 @nb.njit(cache=True)
-def add_cell_forces(
-    cells, sign, positions, cell_vertices, cell_nverts, vertex_cells, cell_types, cell_a0,
-    cell_p0, ka, kp, gamma, box, forces, l_c, candidates,
-):
+def add_cell_forces(cells, sign, mesh, params, forces, l_c, candidates):
     """Add ``sign`` times the share of ``-dE/dr`` of each cell in ``cells`` to ``forces``.
 
     A cell's share comes from its area and perimeter terms and half the line tension of
@@ -35,6 +68,8 @@ def add_cell_forces(
     lower vertex id comes first; ``l_c = 0`` lists none); and the first cell with a
     non-positive or non-finite area (inverted: the run is unstable), else -1.
     """
+    positions, cell_vertices, cell_nverts, vertex_cells, cell_types, box = mesh
+    cell_a0, cell_p0, ka, kp, gamma = params
     max_sides = cell_vertices.shape[1]
     rel = np.empty((max_sides, 2))
     ux = np.empty(max_sides)
@@ -91,17 +126,12 @@ def add_cell_forces(
 
 
 @nb.njit(cache=True)
-def accumulate_forces(
-    positions, cell_vertices, cell_nverts, vertex_cells, cell_types, cell_a0, cell_p0,
-    ka, kp, gamma, box, forces, l_c, candidates,
-):
+def accumulate_forces(mesh, params, forces, l_c, candidates):
     """Overwrite ``forces`` with ``-dE/dr`` of the whole tissue; returns
     ``(E, n_short, bad_cell)`` as :func:`add_cell_forces` does for all cells."""
     forces[:, :] = 0.0
-    return add_cell_forces(
-        np.arange(cell_nverts.shape[0]), 1.0, positions, cell_vertices, cell_nverts,
-        vertex_cells, cell_types, cell_a0, cell_p0, ka, kp, gamma, box, forces, l_c, candidates,
-    )
+    return add_cell_forces(np.arange(mesh.cell_nverts.shape[0]), 1.0, mesh, params, forces,
+                           l_c, candidates)
 
 
 class EnergyKernelInputs:
@@ -114,17 +144,18 @@ class EnergyKernelInputs:
         self.kp = float(model.kp)
         self.gamma = float(model.gamma)
 
+    @property
+    def params(self) -> Params:
+        """The same numbers as one :class:`Params` for the kernels."""
+        return Params(self.cell_a0, self.cell_p0, self.ka, self.kp, self.gamma)
+
 
 def energy_and_forces(tissue, model) -> tuple[float, np.ndarray]:
     """Total energy ``E`` (eq. 2) and forces ``F = -dE/dr``, shape (Nv, 2)."""
     p = EnergyKernelInputs(tissue, model)
     forces = np.empty_like(tissue.positions)
     candidates = np.empty(1, dtype=np.int64)
-    e, _, _ = accumulate_forces(
-        tissue.positions, tissue.cell_vertices, tissue.cell_nverts, tissue.vertex_cells,
-        tissue.cell_types, p.cell_a0, p.cell_p0, p.ka, p.kp, p.gamma, tissue.box, forces,
-        0.0, candidates,
-    )
+    e, _, _ = accumulate_forces(mesh_of(tissue), p.params, forces, 0.0, candidates)
     return float(e), forces
 
 

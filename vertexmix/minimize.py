@@ -56,7 +56,7 @@ from dataclasses import dataclass
 import numba as nb
 import numpy as np
 
-from .energy import EnergyKernelInputs, accumulate_forces
+from .energy import EnergyKernelInputs, accumulate_forces, mesh_of
 from .errors import ConfigError, SimulationError
 from .geometry import edge_vector, wrap
 from .model import _number
@@ -191,15 +191,16 @@ def _place_held(positions, held, held_len, hstate, n_held, box):
 
 @nb.njit(cache=True)
 def fire_kernel(
-    positions, cell_vertices, cell_nverts, vertex_cells, cell_types, cell_a0, cell_p0,
-    ka, kp, gamma, box, dt_start, dt_max, n_min, f_inc, f_dec, alpha_start, f_alpha,
+    mesh, params, dt_start, dt_max, n_min, f_inc, f_dec, alpha_start, f_alpha,
     tol, max_steps, l_c, stall_de, stall_force, held, held_len, n_held, forces,
     vel, candidates, stamps, history,
 ):
-    """Minimize in place (module doc). ``held[:n_held]`` are the edges held from the
-    start (vertex pairs, lengths ``held_len``); rows beyond take the four-fold vertices
-    of flip-flops. Returns ``(energy, max_force, steps, t1_done, bad_cell, n_held,
-    stalled)``."""
+    """Minimize the :class:`~vertexmix.energy.Mesh` ``mesh`` in place under the model
+    :class:`~vertexmix.energy.Params` ``params`` (module doc). ``held[:n_held]`` are the
+    edges held from the start (vertex pairs, lengths ``held_len``); rows beyond take the
+    four-fold vertices of flip-flops. Returns ``(energy, max_force, steps, t1_done,
+    bad_cell, n_held, stalled)``."""
+    positions, box = mesh.positions, mesh.box
     nv = positions.shape[0]
     new_length = T1_NEW_LENGTH_FACTOR * l_c
     hstate = np.zeros((held.shape[0], 6))  # mx, my, theta, vmx, vmy, omega
@@ -221,28 +222,21 @@ def fire_kernel(
     stalled = False
     while True:
         _place_held(positions, held, held_len, hstate, n_held, box)
-        energy, n_short, bad = accumulate_forces(
-            positions, cell_vertices, cell_nverts, vertex_cells, cell_types, cell_a0, cell_p0,
-            ka, kp, gamma, box, forces, l_c, candidates,
-        )
+        energy, n_short, bad = accumulate_forces(mesh, params, forces, l_c, candidates)
         if bad >= 0:
             return energy, np.inf, step, t1_done, bad, n_held, False
         if n_short > 0:
             before = n_held
-            done, n_held, n_hist = t1_pass(
-                candidates, n_short, positions, cell_vertices, cell_nverts, vertex_cells, box,
-                new_length, stamps, step, None, cell_types, cell_a0, cell_p0, ka, kp, gamma,
-                held, n_held, history, n_hist, FLIP_LIMIT)
+            done, n_held, n_hist = t1_pass(candidates, n_short, mesh, params, new_length,
+                                           stamps, step, None, held, n_held, history, n_hist,
+                                           FLIP_LIMIT)
             for h in range(before, n_held):  # flip-flops: held as four-fold vertices
                 _hold(held, held_len, hstate, h, held[h, 0], held[h, 1], ZERO_LENGTH,
                       positions, box)
             if done > 0 or n_held > before:
                 t1_done += done
                 _place_held(positions, held, held_len, hstate, n_held, box)  # new four-folds
-                energy, n_short, bad = accumulate_forces(
-                    positions, cell_vertices, cell_nverts, vertex_cells, cell_types, cell_a0,
-                    cell_p0, ka, kp, gamma, box, forces, 0.0, candidates,
-                )
+                energy, n_short, bad = accumulate_forces(mesh, params, forces, 0.0, candidates)
                 if bad >= 0:
                     return energy, np.inf, step, t1_done, bad, n_held, False
                 for v in range(nv):
@@ -384,8 +378,7 @@ def minimize(tissue: Tissue, model, fire: FIRE | None = None, *,
     stamps = np.full(t.n_cells, -1, dtype=np.int64)
     history = np.empty((4 * t.n_cells + 1024, 5), dtype=np.int64)
     e, fmax, steps, t1s, bad, n_final, stalled = fire_kernel(
-        t.positions, t.cell_vertices, t.cell_nverts, t.vertex_cells, t.cell_types,
-        p.cell_a0, p.cell_p0, p.ka, p.kp, p.gamma, t.box, fire.dt_start, fire.dt_max,
+        mesh_of(t), p.params, fire.dt_start, fire.dt_max,
         fire.n_min, fire.f_inc, fire.f_dec, fire.alpha_start, fire.f_alpha, tol,
         fire.max_steps, fire.l_c, fire.stall_de, fire.stall_force, held,
         held_len, n_held, forces, vel, candidates, stamps, history,

@@ -35,7 +35,7 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-from .energy import add_cell_forces
+from .energy import Params, add_cell_forces, mesh_of
 from .geometry import edge_vector, other_cell, signed_area, third_cell, wrap
 
 T1_NEW_LENGTH_FACTOR = 1.5
@@ -210,24 +210,23 @@ def _count_t1(history, n_hist, four):
 
 
 @nb.njit(cache=True)
-def t1_pass(
-    candidates, n_candidates, positions, cell_vertices, cell_nverts, vertex_cells, box,
-    new_length, stamps, step, forces, cell_types, cell_a0, cell_p0, ka, kp, gamma,
-    held, n_held, history, n_hist, flip_limit,
-):
+def t1_pass(candidates, n_candidates, mesh, params, new_length, stamps, step, forces,
+            held, n_held, history, n_hist, flip_limit):
     """The T1s of one step on the listed short edges; returns ``(done, n_held, n_hist)``.
 
     The list is put in order first (:func:`shortest_first`); ``stamps[cell] == step``
-    marks cells already touched in this step. With ``forces`` an array, the force
-    contributions of the four cells of each T1 are subtracted before it and added back
-    after (:func:`vertexmix.energy.add_cell_forces` with the model arrays ``cell_types``
-    ... ``gamma``), so ``forces`` are those of the new topology; with ``forces = None``
-    they are left alone. Short edges that share a vertex with a held edge
+    marks cells already touched in this step. ``mesh`` and ``params`` are the
+    :class:`vertexmix.energy.Mesh` and :class:`~vertexmix.energy.Params` bundles. With
+    ``forces`` an array, the force contributions of the four cells of each T1 are
+    subtracted before it and added back after (:func:`vertexmix.energy.add_cell_forces`),
+    so ``forces`` are those of the new topology; with ``forces = None`` they are left
+    alone (and ``params`` is not read). Short edges that share a vertex with a held edge
     ``held[:n_held]`` are skipped. With ``history`` of at least one row, T1s are counted
     per four cells (``history[:n_hist]``: four sorted cells and a count); a T1 beyond
     ``flip_limit`` on the same four cells is not done and its edge is appended to
     ``held`` instead (while rows are free), for the caller to hold as a four-fold vertex.
     """
+    positions, cell_vertices, cell_nverts, vertex_cells, _, box = mesh
     shortest_first(candidates, n_candidates, positions, cell_vertices, cell_nverts, box)
     done = 0
     four = np.empty(4, dtype=np.int64)
@@ -249,9 +248,7 @@ def t1_pass(
                 n_held += 1
                 continue
         if forces is not None:
-            add_cell_forces(four, -1.0, positions, cell_vertices, cell_nverts, vertex_cells,
-                            cell_types, cell_a0, cell_p0, ka, kp, gamma, box, forces, 0.0,
-                            candidates)
+            add_cell_forces(four, -1.0, mesh, params, forces, 0.0, candidates)
         if t1_execute(u, d, left, right, i, j, positions, cell_vertices, cell_nverts,
                       vertex_cells, box, new_length):
             stamps[u] = step
@@ -260,26 +257,18 @@ def t1_pass(
             stamps[right] = step
             done += 1
         if forces is not None:
-            add_cell_forces(four, 1.0, positions, cell_vertices, cell_nverts, vertex_cells,
-                            cell_types, cell_a0, cell_p0, ka, kp, gamma, box, forces, 0.0,
-                            candidates)
+            add_cell_forces(four, 1.0, mesh, params, forces, 0.0, candidates)
     return done, n_held, n_hist
 
 
 @nb.njit(cache=True)
-def apply_t1s(
-    candidates, n_candidates, positions, cell_vertices, cell_nverts, vertex_cells, box,
-    new_length, stamps, step,
-):
+def apply_t1s(candidates, n_candidates, mesh, new_length, stamps, step):
     """:func:`t1_pass` without force patching, held edges or flip-flop counting; returns
     how many T1s were done."""
-    no_cells = np.empty(0, dtype=np.int32)
-    no_model = np.empty(0)
-    done, _, _ = t1_pass(
-        candidates, n_candidates, positions, cell_vertices, cell_nverts, vertex_cells, box,
-        new_length, stamps, step, None, no_cells, no_model, no_model, 0.0, 0.0, 0.0,
-        np.empty((0, 2), dtype=np.int64), 0, np.empty((0, 5), dtype=np.int64), 0, 0,
-    )
+    no_model = Params(np.empty(0), np.empty(0), 0.0, 0.0, 0.0)
+    done, _, _ = t1_pass(candidates, n_candidates, mesh, no_model, new_length, stamps, step,
+                         None, np.empty((0, 2), dtype=np.int64), 0,
+                         np.empty((0, 5), dtype=np.int64), 0, 0)
     return done
 
 
@@ -289,10 +278,7 @@ def t1_at_edge(tissue, cell: int, k: int, l_c: float) -> bool:
     ``i -> j`` counter-clockwise, so ``cell`` plays the role of ``U``."""
     candidates = np.array([cell * tissue.cell_vertices.shape[1] + k], dtype=np.int64)
     stamps = np.full(tissue.n_cells, -1, dtype=np.int64)
-    n = apply_t1s(
-        candidates, 1, tissue.positions, tissue.cell_vertices, tissue.cell_nverts,
-        tissue.vertex_cells, tissue.box, T1_NEW_LENGTH_FACTOR * l_c, stamps, 0,
-    )
+    n = apply_t1s(candidates, 1, mesh_of(tissue), T1_NEW_LENGTH_FACTOR * l_c, stamps, 0)
     return n == 1
 
 
