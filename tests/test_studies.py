@@ -121,7 +121,7 @@ def test_t1_barriers_stiffer_cluster_is_harder_to_invade(root):
     assert float(r["anneal_time"]) == 100.0 and int(r["n_converged"]) >= 1
 
 
-def test_sorted_vs_mixed_sorted_costs_more_at_large_alpha(root):
+def test_sorted_vs_mixed_tables_give_ratio_one_at_alpha_one_and_their_bookkeeping(root):
     run("sorted-vs-mixed", root)
     table = rows(root, "sorted-vs-mixed", "ratio_vs_alpha")
     ratio = {float(r["alpha"]): float(r["ratio_of_means"]) for r in table}
@@ -130,6 +130,30 @@ def test_sorted_vs_mixed_sorted_costs_more_at_large_alpha(root):
         es, em = float(r["e_sorted_mean"]), float(r["e_mixed_mean"])
         assert float(r["diff_mean"]) == pytest.approx(es - em, abs=1e-5 * max(es, em, 1e-9))
         assert float(r["converged_fraction"]) == 1.0 and float(r["anneal_time"]) == 100.0
+        assert float(r["tol_applied"]) >= 1e-13
+
+
+def _svm_row(x, es, em, n=100, k=20, se=0.01):
+    return {"n_cells": n, "delta": x, "realizations": k, "n_used": k, "converged": 2 * k,
+            "minimizations": 2 * k, "ratio_of_means": es / em, "ratio_of_means_se": se,
+            "diff_mean": es - em, "diff_se": se, "ratio_mean": es / em, "ratio_se": se,
+            "e_sorted_mean": es, "e_mixed_mean": em, "dp_sorted_mean": 0.95,
+            "tol_applied": 1.4e-12}
+
+
+def test_sorted_vs_mixed_trend_leaves_out_rounding_level_points():
+    from vertexmix.studies.sorted_vs_mixed import _checks
+
+    # two points at rounding level (1e-22 per tiling) with a huge noisy "ratio" that would
+    # make the trend fall; the three real points rise by 10 SE
+    rows = [_svm_row(0.0, 3e-22, 1e-22), _svm_row(0.03, 1e-21, 2e-22),
+            _svm_row(0.06, 1.0, 1.0), _svm_row(0.09, 1.1, 1.0), _svm_row(0.12, 1.2, 1.0)]
+    grows = next(c for c in _checks(rows, "delta", "Delta") if "grows" in c.claim)
+    assert grows.holds is True
+    assert "2 of 5 points left out" in grows.detail and "Delta = 0, 0.03" in grows.detail
+    rows[0]["e_sorted_mean"] = rows[0]["e_mixed_mean"] = 1.0  # a real point now: no drop
+    grows = next(c for c in _checks(rows, "delta", "Delta") if "grows" in c.claim)
+    assert "1 of 5 points left out" in grows.detail
 
 
 def test_temperature_and_area_studies_report_every_point(root):

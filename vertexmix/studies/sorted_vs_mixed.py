@@ -8,6 +8,11 @@ Ka = 100; area ratio alpha at ``s0 = 3.85``, Ka = 1. Reported: the ratio of the 
 means ``<E_s>/<E_m>`` and the paired difference ``<E_s - E_m>`` with standard errors (the
 mean of the per-tiling ratios as a secondary number). The paper: ``E_s / E_m > 1`` and
 growing with Delta and alpha, most clearly at the larger N: no energetic drive to demix.
+
+Points whose mean energies are both below :data:`ROUNDING` per cell (at small Delta the
+minima are nearly stress-free, ``<E_m>`` ~ 1e-22) are rounding noise: their ratio and its
+error mean nothing, and they are left out of the "grows with" trend (the verdict says how
+many). Every row records the force tolerance FIRE applied (``tol_applied``).
 """
 
 from __future__ import annotations
@@ -20,6 +25,10 @@ PAPER = {"n_cells": [100, 400, 900], "realizations": {"100": 250, "400": 250, "9
 QUICK = {**PAPER, "n_cells": [100, 400], "realizations": {"100": 16, "400": 3}}
 TINY = {**PAPER, "n_cells": [36], "realizations": {"36": 2}, "delta": [0.0, 0.12],
         "alpha": [1.0, 2.5]}
+ROUNDING = 1e-12
+"""Energy per cell (Kp <A0>) below which a mean minimum energy is rounding noise: the
+energy error of a force resolved to the rounding floor is ~ F^2 / k ~ 1e-24 per vertex,
+and stress-free minima sit at 1e-22 (docs/landscape.md)."""
 SECONDS_PER_PAIR = {100: 3.0, 400: 16.0, 900: 45.0}
 """Measured seconds per realization (two annealings of 1e5 steps and two FIRE
 minimizations) at Ka = 100 on this machine; 900 estimated (about N^1.1)."""
@@ -31,8 +40,18 @@ def cost(p: dict) -> float:
                for n in p["n_cells"]) / 3600.0
 
 
+def tol_applied(fire, model, n_cells: int) -> float:
+    """The force tolerance FIRE applies to a random tissue of ``n_cells`` cells (box side
+    ``sqrt(N)``): the larger of ``fire.tol`` and :func:`vertexmix.minimize.force_floor`."""
+    from ..build import random_tissue
+    from ..minimize import force_floor
+
+    return max(fire.tol, force_floor(random_tissue(n_cells, seed=0, lloyd_steps=0), model))
+
+
 def compute(ctx: Context) -> list[Check]:
     from .. import landscape
+    from ..model import VertexModel
 
     p = ctx.params
     fire = landscape.LANDSCAPE_FIRE.replace(max_steps=int(p["max_fire_steps"]))
@@ -46,8 +65,13 @@ def compute(ctx: Context) -> list[Check]:
         rows["alpha"] += landscape.ratio_vs_alpha(p["alpha"], s0=p["s_av"], ka=p["ka_alpha"],
                                                   n_cells=n, n_realizations=k, fire=fire,
                                                   workers=workers)
+    models = {"delta": lambda r: VertexModel.bidisperse(p["s_av"], r["delta"], ka=p["ka_delta"]),
+              "alpha": lambda r: VertexModel.bidisperse(p["s_av"], 0.0, r["alpha"],
+                                                        ka=p["ka_alpha"])}
     out = []
     for key, label in (("delta", "Delta"), ("alpha", "alpha")):
+        for r in rows[key]:
+            r["tol_applied"] = tol_applied(fire, models[key](r), r["n_cells"])
         ctx.table(f"ratio_vs_{key}", rows[key])
         path = ctx.out / f"ratio_vs_{key}.png"
         landscape.plot_ratios(rows[key], path, key=key)
@@ -62,10 +86,17 @@ def _checks(rows: list[dict], key: str, label: str) -> list[Check]:
     last = sel[-1]
     scale = Scale(n_max, last["realizations"], unit="tilings")
     conv = sum(r["converged"] for r in rows), sum(r["minimizations"] for r in rows)
+    trend = [r for r in sel if not rounding(r)]
     listing = ", ".join(f"{r[key]:g}: {fmt(r['ratio_of_means'], r['ratio_of_means_se'])}"
-                        for r in sel)
-    common = (f"{conv[0]} of {conv[1]} minimizations converged; sorted DP after annealing "
-              f"{fmt(last['dp_sorted_mean'])}")
+                        for r in trend)
+    left = [f"{r[key]:g}" for r in sel if rounding(r)]
+    dropped = (f"; {len(left)} of {len(sel)} points left out, both mean energies below "
+               f"{ROUNDING:g} per cell (rounding noise): {label} = {', '.join(left)}"
+               if left else "")
+    tols = sorted({fmt(r["tol_applied"]) for r in rows if "tol_applied" in r})
+    common = (f"{conv[0]} of {conv[1]} minimizations converged (max |F| < tol_applied "
+              f"{', '.join(tols) or '?'}, or the energy stall criterion: stalls are not "
+              f"recorded per tiling); sorted DP after annealing {fmt(last['dp_sorted_mean'])}")
     return [
         every(f"E_s > E_m at the largest {label} (N = {n_max})", [
             significance("<E_s>/<E_m> - 1", last["ratio_of_means"] - 1.0,
@@ -77,11 +108,21 @@ def _checks(rows: list[dict], key: str, label: str) -> list[Check]:
                          f"paired difference {fmt(last['diff_mean'], last['diff_se'])}; "
                          f"mean of per-tiling ratios {fmt(last['ratio_mean'], last['ratio_se'])}"
                          f"; {common}", scale=scale)]),
-        trend_check(f"E_s / E_m grows with {label} (N = {n_max})", [r[key] for r in sel],
-                    [r["ratio_of_means"] for r in sel],
-                    [r["ratio_of_means_se"] for r in sel], +1,
-                    f"<E_s>/<E_m> per {label}: {listing}", scale=scale),
+        trend_check(f"E_s / E_m grows with {label} (N = {n_max})", [r[key] for r in trend],
+                    [r["ratio_of_means"] for r in trend],
+                    [r["ratio_of_means_se"] for r in trend], +1,
+                    f"<E_s>/<E_m> per {label}: {listing}{dropped}", scale=scale)
+        if len(trend) >= 2 else
+        Check(f"E_s / E_m grows with {label} (N = {n_max})", None,
+              f"fewer than 2 points above rounding level{dropped}"),
     ]
+
+
+def rounding(row: dict) -> bool:
+    """Both mean minimum energies of ``row`` below :data:`ROUNDING` per cell."""
+    n = row["n_cells"]
+    return bool(abs(row["e_sorted_mean"]) < ROUNDING * n
+                and abs(row["e_mixed_mean"]) < ROUNDING * n)
 
 
 STUDY = Study("sorted-vs-mixed", "Fig. 4, Table S3",
