@@ -49,6 +49,7 @@ def test_minimize_command(capsys, tmp_path):
                 "steps"):
         assert key in d
     assert d["converged"] is True and d["max_force"] < 1e-12
+    assert d["stalled"] is False and d["tol_applied"] >= 1e-12
     assert d["energy_per_cell"] == pytest.approx(d["energy"] / 36)
     assert (tmp_path / "m.png").exists()
 
@@ -70,6 +71,8 @@ def test_barrier_commands(capsys, tmp_path):
                       "--json", "--png", str(tmp_path / "f.png"))
     d = json.loads(out)
     assert rc == 0 and d["barrier"] > 1e-3 and len(d["profile"]["length"]) == 11
+    # Ka = 1000: the rounding floor (1.4e-11) is the applied tolerance
+    assert d["tol_applied"] > 1e-11 and d["stalled"] is (d["max_force"] >= d["tol_applied"])
     rc, out, _ = _run(capsys, "barrier", "four-cell", "--s0-pair", "3.9", "--s0-other", "3.7",
                       "--a0-ratio", "1.5", "--n-steps", "8", "--json")
     assert rc == 0 and np.isfinite(json.loads(out)["barrier"])
@@ -77,11 +80,14 @@ def test_barrier_commands(capsys, tmp_path):
                       "3.75", "--edge", "3", "--n-steps", "6", "--json")
     d = json.loads(out)
     assert rc == 0 and "barrier" in d and len(d["profile"]["energy_minus_e0"]) == 7
+    assert d["tol_applied"] >= 1e-13 and d["stalled"] is (d["converged"] and
+                                                          d["max_force"] >= d["tol_applied"])
     rc, out, _ = _run(capsys, "barrier", "tissue", "--cells", "30", "--ka", "10", "--s0",
                       "3.75", "--delta", "0.1", "--class", "01|01", "--samples", "2",
                       "--n-steps", "5", "--json")
     d = json.loads(out)
     assert rc == 0 and d["n_edges"] == 2 and d["class"] == "01|01"
+    assert 0 <= d["n_stalled"] <= d["n_converged"] and d["tol_applied"] >= 1e-13
 
 
 def test_barrier_bad_input(capsys):

@@ -92,6 +92,8 @@ def main_tissue(args) -> int:
 
     from .. import barriers as B
     from ..errors import ConfigError
+    from ..minimize import force_floor
+    from ..studies.t1_barriers import stalled_profile
 
     if args.edge_class is not None:
         given = [f for f, v in (("--fraction", args.cfg_tissue_fraction),
@@ -110,10 +112,12 @@ def main_tissue(args) -> int:
     params = anneal_from_args(args)
     params.n_steps(model)  # bounded before anything runs
     seed = int(args.cfg_run_seed or 1)
+    tol = max(fire.tol, force_floor(tissue, model))
     if args.edge is not None:
         p = B.edge_barrier(tissue, model, args.edge, n_steps=args.n_steps, fire=fire,
                            anneal=params, seed=seed)
-        out = {**p.as_dict(), **params.as_dict(model)}
+        out = {**p.as_dict(), **params.as_dict(model), "tol_applied": tol,
+               "stalled": stalled_profile(p, tol)}
         out["energy_0"] = out.pop("e0")
         if args.png:
             B.plot_profiles([p], args.png, title=f"edge {args.edge}, class {p.class_name}")
@@ -127,6 +131,7 @@ def main_tissue(args) -> int:
     good = [p.energies - p.e0 for p in s.profiles if p.converged]
     mean_profile = np.mean(good, axis=0) if good else np.full(frac.size, np.nan)
     out = {"barrier": s.mean, **s.as_dict(profiles=args.profiles), **params.as_dict(model),
+           "tol_applied": tol, "n_stalled": sum(stalled_profile(p, tol) for p in s.profiles),
            "signed_disparity": B.signed_disparity(model, args.edge_class),
            "mean_profile": {"length_fraction": frac.tolist(),
                             "energy_minus_e0": mean_profile.tolist()}}
@@ -142,6 +147,8 @@ def main_tissue(args) -> int:
 def main_four_cell(args) -> int:
     from .. import barriers as B
     from ..errors import ConfigError
+    from ..minimize import force_floor
+    from ..studies.t1_barriers import stalled_profile
 
     kw = {"n_steps": args.n_steps, "ka": args.ka}
     if args.n_steps < 1:
@@ -187,8 +194,12 @@ def main_four_cell(args) -> int:
         if not v > 0:
             raise ConfigError(f"{name}: must be > 0, got {v}")
     p = B.four_cell_barrier(pair, other, args.a0_ratio, **kw)
+    tol = max(B.FOUR_CELL_FIRE.tol, force_floor(B.four_cell_cluster(),
+                                                B.four_cell_model(pair, other, args.a0_ratio,
+                                                                  ka=args.ka)))
     out = {"barrier": p.barrier, "s0_pair": pair, "s0_other": other,
            "a0_ratio": args.a0_ratio, "ka": args.ka, "converged": p.converged,
+           "max_force": p.max_force, "tol_applied": tol, "stalled": stalled_profile(p, tol),
            "energy_lh": p.e0, "profile": p.as_dict()["profile"]}
     if args.png:
         B.plot_profiles([p], args.png, title=f"four-cell: s0 pair {pair}, ends {other}, "

@@ -51,6 +51,7 @@ from .base import (
     significance,
     trend_check,
 )
+from .sorted_vs_mixed import tol_applied
 
 PAPER = {"n_cells": 80, "edges": 250, "s_av": [3.79, 3.85, 3.88], "delta": [0.04, 0.08, 0.12],
          "s0_area": [3.82, 3.85, 3.88], "alpha": [1.5, 2.0, 2.5], "ka_delta": 100.0,
@@ -109,9 +110,11 @@ def compute(ctx: Context) -> list[Check]:
                 c = br.sample_class(m, name, p["class_edges"], **kw)
             except ConfigError:  # a class absent from every tissue tried
                 continue
+            tol = tol_applied(br.BARRIER_FIRE, m, p["n_cells"])
             classes.append({"mixture": label, "class": name, "mean": c.mean, "se": c.se,
                             "n_edges": len(c.profiles), "n_converged": int(c.barriers.size),
-                            "n_tissues": _tissues(c),
+                            "n_tissues": _tissues(c), "tol_applied": tol,
+                            "n_stalled": stalled(c, tol),
                             **TABLE_ANNEAL.as_dict(m), "anneal_dt_used": c.anneal_dt_used})
     ctx.table("shape_barriers", shape)
     ctx.table("area_barriers", area)
@@ -120,14 +123,29 @@ def compute(ctx: Context) -> list[Check]:
     corr = _fig5c(ctx, shape)
     n_ok = sum(r["n_converged"] for r in shape + area + classes)
     n_all = sum(r.get("n_profiles", r.get("n_edges", 0)) for r in shape + area + classes)
+    n_st = sum(r["n_stalled"] for r in shape + area + classes)
+    tols = sorted({fmt(r["tol_applied"]) for r in shape + area + classes})
     ctx.notes.append(f"{n_ok} of {n_all} barrier profiles converged "
-                     f"({100 * n_ok / max(1, n_all):.1f}%; max |F| < 1e-13 or its rounding "
-                     "floor, or the energy stall criterion); the others are left out of "
-                     "the means")
+                     f"({100 * n_ok / max(1, n_all):.1f}%; max |F| < tol_applied "
+                     f"({', '.join(tols)}: 1e-13 or its rounding floor), or the energy stall "
+                     f"criterion: {n_st} of them stalled at the barrier point, column "
+                     "n_stalled); the others are left out of the means")
     ctx.notes.append(f"Table S4's 'Ensembles 250' read as 250 edges per class and point "
                      f"(here {p['edges']}, at most {p.get('per_tissue') or 'all'} per tissue); "
                      "errors are over tissues (column n_tissues), so are the resolving scales")
     return _checks(shape, area, corr, p["n_cells"])
+
+
+def stalled_profile(profile, tol: float) -> bool:
+    """A converged barrier profile whose barrier-point minimization ended with
+    max |F| >= ``tol`` (the applied tolerance): it met the energy stall criterion instead
+    (vertexmix.minimize). A stall in the tissue's relaxation is not recorded."""
+    return bool(profile.converged and profile.max_force >= tol)
+
+
+def stalled(sample, tol: float) -> int:
+    """How many profiles of ``sample`` (a ClassSample) stalled (:func:`stalled_profile`)."""
+    return sum(stalled_profile(p, tol) for p in sample.profiles)
 
 
 def _tissues(sample) -> int:
@@ -145,7 +163,9 @@ def _asymmetry(model, hard: str, easy: str, keys: tuple[str, str], n_edges: int,
 
     h = br.sample_class(model, hard, n_edges, **kw)
     e = br.sample_class(model, easy, n_edges, **kw)
-    return {f"eb_{keys[0]}": h.mean, f"se_{keys[0]}": h.se, f"eb_{keys[1]}": e.mean,
+    tol = tol_applied(br.BARRIER_FIRE, model, kw["n_cells"])
+    return {"tol_applied": tol, "n_stalled": stalled(h, tol) + stalled(e, tol),
+            f"eb_{keys[0]}": h.mean, f"se_{keys[0]}": h.se, f"eb_{keys[1]}": e.mean,
             f"se_{keys[1]}": e.se, "delta_eb": h.mean - e.mean,
             "se": float(np.hypot(h.se, e.se)), "n_tissues": min(_tissues(h), _tissues(e)),
             "n_converged": int(h.barriers.size + e.barriers.size),
