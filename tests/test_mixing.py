@@ -181,22 +181,30 @@ def test_cluster_radius_of_a_disc_is_its_equivalent_disc_radius():
     assert cl.mean_radius(1) == cl.radius[one] and cl.wraps(0) and not cl.wraps(1)
 
 
-@pytest.mark.parametrize("n1", [200, 120, 37])
-def test_random_baseline_is_the_mean_over_random_placements(random400, n1):
-    t, pairs = random400
+@pytest.mark.parametrize("n1", [10, 6])
+def test_random_baseline_is_the_mean_over_random_placements(n1):
+    # a small irregular tissue (degrees 4 to 8), where the finite-N baseline is far from
+    # the infinite-N one: at 50:50 dp_random = -1/(N - 1) = -0.053 against 0; 10^4
+    # labellings give SE ~ 0.001, so 3 SE lies well below the gap and both are asserted
+    t = vm.random_tissue(20, seed=5, lloyd_steps=0)
+    pairs = t.cell_neighbor_pairs()
     n = t.n_cells
+    f = np.array([n - n1, n1]) / n
     expected = random_demixing([n - n1, n1])
     types = (np.arange(n) < n1).astype(int)
     assert demixing_baseline(types) == expected
     rng = np.random.default_rng(n1)
     dp, by1 = [], []
-    for _ in range(400):
+    for _ in range(10_000):
         perm = rng.permutation(types)
         dp.append(demixing_parameter(perm, pairs))
         by1.append(demixing_by_type(perm, pairs)[1])
-    for values, exact in ((dp, expected), (by1, -1.0 / (n - 1))):
+    for values, exact, naive in ((dp, expected, 2 * np.sum(f**2) - 1),
+                                 (by1, -1.0 / (n - 1), 0.0)):
         mean, sem = np.mean(values), np.std(values, ddof=1) / np.sqrt(len(values))
+        assert 3 * sem < abs(exact - naive) / 5, (sem, exact, naive)
         assert abs(mean - exact) < 3 * sem, (mean, exact, sem)
+        assert abs(mean - naive) > 10 * sem, (mean, naive, sem)
     # the 50:50 value, and how far it is from the infinite-N 0 at N = 400
     assert random_demixing([200, 200]) == pytest.approx(-1 / 399, rel=1e-12)
     assert random_demixing([1]) != random_demixing([1])  # NaN below two cells
