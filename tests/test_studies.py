@@ -113,12 +113,39 @@ def test_tension_maps_no_emergent_line_tension(root):
     assert any("FIRE minima converged" in n for n in v["notes"])
 
 
-def test_t1_barriers_stiffer_cluster_is_harder_to_invade(root):
+def test_t1_barriers_tables_record_tissues_stalls_and_annealing(root):
     v = run("t1-barriers", root)
-    assert holds(v, "stiffer clusters are harder to invade") is not False
-    assert any("barrier profiles converged" in n for n in v["notes"])
+    assert any("barrier profiles converged" in n and "stalled" in n for n in v["notes"])
     (r,) = rows(root, "t1-barriers", "shape_barriers")
     assert float(r["anneal_time"]) == 100.0 and int(r["n_converged"]) >= 1
+    assert int(r["n_tissues"]) >= 1 and 0 <= int(r["n_stalled"]) <= int(r["n_converged"])
+    assert float(r["tol_applied"]) >= 1e-13
+
+
+def _t1_row(s_av, delta, d_eb, se, n_tissues=10):
+    return {"s_av": s_av, "delta": delta, "delta_eb": d_eb, "se": se, "eb_plus": 0.02 + d_eb,
+            "eb_minus": 0.02, "se_plus": se, "se_minus": se, "n_tissues": n_tissues}
+
+
+def _t1_area(s0, alpha, d_eb, se, n_tissues=10):
+    return {"s0": s0, "alpha": alpha, "delta_eb": d_eb, "se": se, "n_tissues": n_tissues}
+
+
+def test_t1_barriers_stiffer_cluster_is_harder_to_invade():
+    from vertexmix.studies.t1_barriers import _checks
+
+    claim = "stiffer clusters are harder to invade"
+    area = [_t1_area(3.85, 2.5, 0.001, 0.0001)]
+
+    def verdict(d_eb, se, n_tissues=10):
+        shape = [_t1_row(s, 0.12, d_eb, se, n_tissues) for s in (3.79, 3.88)]
+        return next(c.holds for c in _checks(shape, area, None, 80) if claim in c.claim)
+
+    # 10 tissues (9 dof: threshold 2.32 SE)
+    assert verdict(0.01, 0.002) is True and verdict(-0.01, 0.002) is False
+    assert verdict(0.004, 0.002) is None
+    # 3 tissues (2 dof: 4.53 SE): the same 5 SE effect holds, 4 SE is undecided
+    assert verdict(0.01, 0.002, 3) is True and verdict(0.008, 0.002, 3) is None
 
 
 def test_sorted_vs_mixed_tables_give_ratio_one_at_alpha_one_and_their_bookkeeping(root):
