@@ -167,10 +167,8 @@ def test_the_t1_driver_holds_flip_flops_and_skips_edges_at_held_ones():
     ms = tissue.cell_vertices.shape[1]
     stamps = np.full(tissue.n_cells, -1)
     code = next(c * ms + k for c in range(tissue.n_cells) for k in range(tissue.cell_nverts[c])
-                if t1_cells(c * ms + k, tissue.cell_vertices, tissue.cell_nverts,
-                            tissue.vertex_cells, stamps, 0)[0] >= 0)
-    i, j = t1_cells(code, tissue.cell_vertices, tissue.cell_nverts, tissue.vertex_cells,
-                    stamps, 0)[4:]
+                if t1_cells(c * ms + k, mesh_of(tissue), stamps, 0)[0] >= 0)
+    i, j = t1_cells(code, mesh_of(tissue), stamps, 0)[4:]
     history = np.zeros((4, 5), dtype=np.int64)
     # beyond the flip limit: not done, the edge is handed back to be held
     t = tissue.copy()

@@ -79,9 +79,12 @@ def _replace(vertex_cells, v, old, new):
 
 
 @nb.njit(cache=True)
-def t1_cells(candidate, cell_vertices, cell_nverts, vertex_cells, stamps, step):
+def t1_cells(candidate, mesh, stamps, step):
     """The cells ``(U, D, L, R)`` and vertices ``(i, j)`` of a T1 on the short edge
-    ``candidate = c * MAX_SIDES + k``, or ``U = -1`` when the T1 is not allowed now."""
+    ``candidate = c * MAX_SIDES + k`` of the :class:`~vertexmix.energy.Mesh` ``mesh``, or
+    ``U = -1`` when the T1 is not allowed now."""
+    cell_vertices, cell_nverts, vertex_cells = (mesh.cell_vertices, mesh.cell_nverts,
+                                                mesh.vertex_cells)
     max_sides = cell_vertices.shape[1]
     u = candidate // max_sides
     k = candidate % max_sides
@@ -103,10 +106,11 @@ def t1_cells(candidate, cell_vertices, cell_nverts, vertex_cells, stamps, step):
 
 
 @nb.njit(cache=True)
-def t1_execute(u, d, left, right, i, j, positions, cell_vertices, cell_nverts, vertex_cells,
-               box, new_length):
-    """Do the T1 of edge ``i -> j`` between ``U = u`` and ``D = d`` (module doc); undo it
-    and return False if one of the four cells would be left with a non-positive area."""
+def t1_execute(u, d, left, right, i, j, mesh, new_length):
+    """Do the T1 of edge ``i -> j`` between ``U = u`` and ``D = d`` (module doc) in
+    ``mesh``; undo it and return False if one of the four cells would be left with a
+    non-positive area."""
+    positions, cell_vertices, cell_nverts, vertex_cells, _, box = mesh
     max_sides = cell_vertices.shape[1]
     four = (u, d, left, right)
     saved_rows = np.empty((4, max_sides), dtype=cell_vertices.dtype)
@@ -152,12 +156,13 @@ def t1_execute(u, d, left, right, i, j, positions, cell_vertices, cell_nverts, v
 
 
 @nb.njit(cache=True)
-def shortest_first(candidates, n_candidates, positions, cell_vertices, cell_nverts, box):
+def shortest_first(candidates, n_candidates, mesh):
     """Sort the first ``n_candidates`` short edges in place by length, shortest first (equal
     lengths by candidate code). Of two T1s that share a cell the shorter edge is then done
     first, whatever the numbering of cells and vertices (insertion sort: the list is short)."""
     if n_candidates < 2:
         return
+    positions, cell_vertices, cell_nverts, _, _, box = mesh
     max_sides = cell_vertices.shape[1]
     lengths = np.empty(n_candidates)
     for m in range(n_candidates):
@@ -226,16 +231,15 @@ def t1_pass(candidates, n_candidates, mesh, params, new_length, stamps, step, fo
     ``flip_limit`` on the same four cells is not done and its edge is appended to
     ``held`` instead (while rows are free), for the caller to hold as a four-fold vertex.
     """
-    positions, cell_vertices, cell_nverts, vertex_cells, _, box = mesh
-    shortest_first(candidates, n_candidates, positions, cell_vertices, cell_nverts, box)
+    cell_vertices, cell_nverts = mesh.cell_vertices, mesh.cell_nverts
+    shortest_first(candidates, n_candidates, mesh)
     done = 0
     four = np.empty(4, dtype=np.int64)
     for m in range(n_candidates):
         if n_held > 0 and _touches_held(candidates[m], cell_vertices, cell_nverts, held,
                                         n_held):
             continue
-        u, d, left, right, i, j = t1_cells(candidates[m], cell_vertices, cell_nverts,
-                                           vertex_cells, stamps, step)
+        u, d, left, right, i, j = t1_cells(candidates[m], mesh, stamps, step)
         if u < 0:
             continue
         four[0], four[1], four[2], four[3] = u, d, left, right
@@ -249,8 +253,7 @@ def t1_pass(candidates, n_candidates, mesh, params, new_length, stamps, step, fo
                 continue
         if forces is not None:
             add_cell_forces(four, -1.0, mesh, params, forces, 0.0, candidates)
-        if t1_execute(u, d, left, right, i, j, positions, cell_vertices, cell_nverts,
-                      vertex_cells, box, new_length):
+        if t1_execute(u, d, left, right, i, j, mesh, new_length):
             stamps[u] = step
             stamps[d] = step
             stamps[left] = step
