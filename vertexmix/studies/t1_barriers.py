@@ -368,9 +368,9 @@ def correlation_check(claim: str, r: float, z_se: float, n: int, listing: str) -
     z = float(np.arctanh(np.clip(r, -R_MAX, R_MAX))) if np.isfinite(r) else float("nan")
     c = significance(claim, z, z_se, f"Pearson r = {fmt(r)} over {n} Deltas, Fisher z = "
                      f"atanh r (SE sqrt(1/(n - 3) + redraw variance)) ({listing})")
-    if c.holds is not None or not np.isfinite(z):
+    if c.holds is not None:
         return c
-    if not np.isfinite(z_se):
+    if not (np.isfinite(z) and np.isfinite(z_se)):
         return Check(claim, None, c.detail + f"; r's own error needs at least 4 Deltas (now {n})")
     v = z_se**2 - 1.0 / (n - 3)  # the redraw part, which more Deltas do not shrink
     need = (z / N_SE) ** 2 - v
