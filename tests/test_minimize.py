@@ -183,3 +183,14 @@ def test_energy_stall_is_reported_and_bounded():
     assert 1e-13 < r.max_force < BARRIER_FIRE.stall_force
     # the energy is within stall_de of the fully converged one (measured: 1.7e5 steps)
     assert r.energy == pytest.approx(8.248843574210482e-05, abs=BARRIER_FIRE.stall_de)
+
+
+def test_the_fire_kernel_takes_its_settings_as_one_bundle_and_compiles_once():
+    from vertexmix.minimize import fire_kernel
+
+    model = VertexModel()
+    minimize(random_tissue(16, seed=1), model, max_steps=5)
+    before = list(fire_kernel.signatures)
+    r = minimize(random_tissue(25, seed=2), VertexModel(ka=3.0, gamma=0.2),
+                 FIRE(dt_start=0.005, n_min=3, l_c=0.0), max_steps=7)
+    assert r.steps == 7 and list(fire_kernel.signatures) == before

@@ -52,6 +52,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numba as nb
 import numpy as np
@@ -123,6 +124,14 @@ class FIRE:
         if not (self.f_dec < 1.0 and self.f_inc >= 1.0 and self.f_alpha < 1.0):
             raise ConfigError("f_dec and f_alpha must be < 1 and f_inc >= 1")
 
+    def settings(self, tol: float) -> FireSettings:
+        """The fields as one :class:`FireSettings` for the kernel, with the force tolerance
+        ``tol`` actually applied (:func:`force_floor`)."""
+        d = self.as_dict()
+        d["tol"] = float(tol)
+        return FireSettings(**{k: (int if k in ("n_min", "max_steps") else float)(v)
+                               for k, v in d.items()})
+
     def replace(self, **kw) -> FIRE:
         d = self.as_dict()
         d.update(kw)
@@ -130,6 +139,23 @@ class FIRE:
 
     def as_dict(self) -> dict:
         return {k: getattr(self, k) for k in self.__dataclass_fields__}
+
+
+class FireSettings(NamedTuple):
+    """The :class:`FIRE` fields in the order the kernel reads them (a numba structure)."""
+
+    dt_start: float
+    dt_max: float
+    n_min: int
+    f_inc: float
+    f_dec: float
+    alpha_start: float
+    f_alpha: float
+    tol: float
+    max_steps: int
+    l_c: float
+    stall_de: float
+    stall_force: float
 
 
 @dataclass
@@ -191,15 +217,16 @@ def _place_held(positions, held, held_len, hstate, n_held, box):
 
 @nb.njit(cache=True)
 def fire_kernel(
-    mesh, params, dt_start, dt_max, n_min, f_inc, f_dec, alpha_start, f_alpha,
-    tol, max_steps, l_c, stall_de, stall_force, held, held_len, n_held, forces,
-    vel, candidates, stamps, history,
+    mesh, params, settings, held, held_len, n_held, forces, vel, candidates, stamps, history,
 ):
     """Minimize the :class:`~vertexmix.energy.Mesh` ``mesh`` in place under the model
-    :class:`~vertexmix.energy.Params` ``params`` (module doc). ``held[:n_held]`` are the
+    :class:`~vertexmix.energy.Params` ``params`` with the :class:`FireSettings`
+    ``settings`` (module doc). ``held[:n_held]`` are the
     edges held from the start (vertex pairs, lengths ``held_len``); rows beyond take the
     four-fold vertices of flip-flops. Returns ``(energy, max_force, steps, t1_done,
     bad_cell, n_held, stalled)``."""
+    (dt_start, dt_max, n_min, f_inc, f_dec, alpha_start, f_alpha, tol, max_steps, l_c,
+     stall_de, stall_force) = settings
     positions, box = mesh.positions, mesh.box
     nv = positions.shape[0]
     new_length = T1_NEW_LENGTH_FACTOR * l_c
@@ -378,10 +405,8 @@ def minimize(tissue: Tissue, model, fire: FIRE | None = None, *,
     stamps = np.full(t.n_cells, -1, dtype=np.int64)
     history = np.empty((4 * t.n_cells + 1024, 5), dtype=np.int64)
     e, fmax, steps, t1s, bad, n_final, stalled = fire_kernel(
-        mesh_of(t), p.params, fire.dt_start, fire.dt_max,
-        fire.n_min, fire.f_inc, fire.f_dec, fire.alpha_start, fire.f_alpha, tol,
-        fire.max_steps, fire.l_c, fire.stall_de, fire.stall_force, held,
-        held_len, n_held, forces, vel, candidates, stamps, history,
+        mesh_of(t), p.params, fire.settings(tol), held, held_len, n_held, forces, vel,
+        candidates, stamps, history,
     )
     if bad >= 0:
         raise SimulationError(
