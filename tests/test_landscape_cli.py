@@ -109,6 +109,8 @@ def test_barrier_bad_input(capsys):
     (["barrier", "tissue", "--class", "00|01", "--samples", "inf"], "--samples"),
     (["barrier", "tissue", "--edge", "1", "--n-steps", "1e400"], "--n-steps"),
     (["barrier", "four-cell", "--s0", "3.8", "--n-steps", "nan"], "--n-steps"),
+    (["barrier", "four-cell", "--s0", "3.8", "--n-steps", "100000000"], "--n-steps"),
+    (["barrier", "tissue", "--class", "00|01", "--workers", "0"], "--workers"),
     (["minimize", "--max-steps", "inf"], "--max-steps"),
     (["minimize", "--cells", "1e400"], "cells"),
     (["tension", "--seed", "nan"], "seed"),

@@ -11,6 +11,7 @@ from ``--frame`` only), leaving unconverged profiles out of the mean and countin
 
 from __future__ import annotations
 
+from ..validate import argtype, whole_number
 from .common import add_json_flag, emit
 from .minimize import (
     add_anneal_args,
@@ -20,6 +21,9 @@ from .minimize import (
     fire_from_args,
     load_tissue_model,
 )
+
+MAX_N_STEPS = 10_000
+"""Shrinking steps of one barrier profile at most (each is a FIRE minimization)."""
 
 
 def register(sub) -> None:
@@ -34,11 +38,14 @@ def register(sub) -> None:
     sel.add_argument("--edge", type=int, metavar="K", help="edge index (unique edges)")
     sel.add_argument("--class", dest="edge_class", metavar="PP|EE",
                      help="edge class: types of the pair and of the ends, e.g. 00|01")
-    t.add_argument("--samples", type=int, default=250, help="edges per class (default 250)")
-    t.add_argument("--n-steps", type=int, default=20, help="shrinking steps (default 20)")
+    t.add_argument("--samples", type=argtype(whole_number, "--samples", lo=1, hi=100_000),
+                   default=250, help="edges per class, 1 to 100000 (default 250)")
+    t.add_argument("--n-steps", type=argtype(whole_number, "--n-steps", lo=1, hi=MAX_N_STEPS),
+                   default=20, help=f"shrinking steps, 1 to {MAX_N_STEPS} (default 20)")
     t.add_argument("--png", metavar="PATH", help="plot of the profile(s) E(l) - E_0")
     t.add_argument("--profiles", action="store_true", help="include every profile in --json")
-    t.add_argument("--workers", type=int, default=1,
+    t.add_argument("--workers", type=argtype(whole_number, "--workers", lo=1, hi=4096),
+                   default=1,
                    help="processes for a class sample (default 1; results do not depend on it)")
     add_json_flag(t)
     t.set_defaults(func=main_tissue)
@@ -50,7 +57,8 @@ def register(sub) -> None:
     f.add_argument("--a0-ratio", type=float, default=1.0,
                    help="A0 of the pair / A0 of the ends (mean A0 = 1; default 1)")
     f.add_argument("--ka", type=float, default=1000.0, help="area stiffness (default 1000)")
-    f.add_argument("--n-steps", type=int, default=40, help="shrinking steps (default 40)")
+    f.add_argument("--n-steps", type=argtype(whole_number, "--n-steps", lo=1, hi=MAX_N_STEPS),
+                   default=40, help=f"shrinking steps, 1 to {MAX_N_STEPS} (default 40)")
     f.add_argument("--map-s0", metavar="LO:HI:N",
                    help="map over s0 of the pair (x) and of the ends (y)")
     f.add_argument("--map-area", metavar="LO:HI:N",
@@ -101,10 +109,6 @@ def main_tissue(args) -> int:
         if given:
             raise ConfigError(f"{given[0]}: --class samples tissues with random 50:50 types "
                               f"(the paper's); it cannot be combined with {given[0]}")
-        if args.samples < 1:
-            raise ConfigError(f"samples: must be >= 1, got {args.samples}")
-    if args.n_steps < 1:
-        raise ConfigError(f"n-steps: must be >= 1, got {args.n_steps}")
     if args.cfg_tissue_cells is None and not args.frame:
         args.cfg_tissue_cells = "80"
     tissue, model = load_tissue_model(args)
@@ -151,8 +155,6 @@ def main_four_cell(args) -> int:
     from ..studies.t1_barriers import stalled_profile
 
     kw = {"n_steps": args.n_steps, "ka": args.ka}
-    if args.n_steps < 1:
-        raise ConfigError(f"n-steps: must be >= 1, got {args.n_steps}")
     if args.map_s0 and args.map_area:
         raise ConfigError("map-s0: give --map-s0 or --map-area, not both")
     if args.map_s0 or args.map_area:
