@@ -6,6 +6,7 @@ import os
 import subprocess
 import sys
 import textwrap
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -13,7 +14,7 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 import vertexmix as vm
-from vertexmix import plot, plot_analysis, plot_sweep, plot_timeseries
+from vertexmix import barriers, landscape, plot, plot_analysis, plot_sweep, plot_timeseries, tension
 from vertexmix.experiment import plots as eplots
 from vertexmix.experiment.observables import frame_observables, pair_correlations
 from vertexmix.studies.base import plt_figure
@@ -57,6 +58,12 @@ save_snapshot(t, {str(tmp_path / "snap.png")!r})
 save_sweep_plot([{{"model.s0": s, "n_done": 1, "d_eff.mean": s, "d_eff.sem": 0.1}}
                  for s in (3.7, 3.9)], {str(tmp_path / "sweep.png")!r})
 fig, axes = plt_figure(2, 1)
+from vertexmix import barriers, landscape, tension
+barriers.plot_map([[0.1, 0.2]], [1, 2], [1], {str(tmp_path / "map.png")!r}, xlabel="x", ylabel="y")
+landscape.plot_ratios([{{"n_cells": 16, "delta": 0.1, "ratio_of_means": 0.9,
+                        "ratio_of_means_se": 0.01}}], {str(tmp_path / "r.png")!r}, key="delta")
+tension.save_tension_figure({{"t": t}}, vertexmix.VertexModel.bidisperse(delta=0.4),
+                            {str(tmp_path / "tension.png")!r})
 from types import SimpleNamespace
 from vertexmix.movie import frame_size, render_frames
 movie = SimpleNamespace(times=[0.0], steps=[0], box=t.box, tissue=lambda i: t)
@@ -68,7 +75,7 @@ print(matplotlib.get_backend(), open_after_saving, len(plt.get_fignums()), frame
     # svg kept; saving and the movie frame opened no pyplot figure; plot_tissue did; the
     # movie frame is rendered (by Agg) under the svg backend too
     assert out == "svg 0 1 (288, 320, 3)"
-    for name in ("snap.png", "sweep.png"):
+    for name in ("snap.png", "sweep.png", "map.png", "r.png", "tension.png"):
         assert (tmp_path / name).read_bytes()[:4] == b"\x89PNG"
 
 
@@ -125,6 +132,11 @@ def _calls(tmp_path):
     tissue, curves, ts = _tissue(), _curves(), _timeseries()
     rng, pts, typ, obs, vf, gr = _experiment()
     img = rng.random((200, 200))
+    model = vm.VertexModel.bidisperse(delta=0.4)
+    profile = SimpleNamespace(lengths=np.linspace(0.5, 0.0, 6), energies=np.linspace(0, 1, 6),
+                              e0=0.0)
+    ratios = [{"n_cells": 16, "delta": d, "ratio_of_means": 1 - d, "ratio_of_means_se": 0.01}
+              for d in (0.1, 0.2)]
     return [
         ("plot_tissue", lambda ax: plot.plot_tissue(tissue, ax=ax)),
         ("save_snapshot", lambda ax: plot.save_snapshot(tissue, tmp_path / "s.png", ax=ax)),
@@ -146,6 +158,13 @@ def _calls(tmp_path):
         ("pair_correlation", lambda ax: eplots.pair_correlation({"first": gr}, ax=ax)),
         ("overlay", lambda ax: eplots.overlay(img, img, pts, typ, tmp_path / "o.png", ax=ax)),
         ("voronoi", lambda ax: eplots.voronoi(vf, typ, ax=ax)),
+        ("plot_profiles", lambda ax: barriers.plot_profiles([profile], ax=ax)),
+        ("plot_map", lambda ax: barriers.plot_map([[0.1, 0.2]], [1, 2], [1], ax=ax,
+                                                  xlabel="x", ylabel="y")),
+        ("plot_ratios", lambda ax: landscape.plot_ratios(ratios, key="delta", ax=ax)),
+        ("plot_tension_map", lambda ax: tension.plot_tension_map(tissue, model, ax)),
+        ("plot_tension_histogram", lambda ax: tension.plot_tension_histogram(tissue, model,
+                                                                             ax)),
     ]
 
 
@@ -163,6 +182,16 @@ def test_every_plotting_function_draws_on_the_given_axes_and_returns_them(tmp_pa
         assert fig.axes[0] is ax
     for name in ("s.png", "w.png", "o.png"):  # the saving ones saved the given figure
         assert (tmp_path / name).read_bytes()[:4] == b"\x89PNG"
+
+
+def test_a_figure_of_several_panels_draws_on_the_given_axes(tmp_path):
+    fig = Figure()
+    axes = fig.subplots(1, 2)
+    got = tension.save_tension_figure({"t": _tissue()}, vm.VertexModel.bidisperse(delta=0.4),
+                                      tmp_path / "t.png", axes=axes)
+    assert got.shape == (1, 2) and list(got.ravel()) == list(axes)
+    assert all(_artists(ax) > 0 for ax in axes)
+    assert (tmp_path / "t.png").read_bytes()[:4] == b"\x89PNG"
 
 
 def test_panels_compose_on_one_figure():

@@ -461,16 +461,15 @@ def four_cell_area_map(a0_ratios, s0_values, **kw) -> np.ndarray:
                      for s in s0_values])
 
 
-def plot_profiles(profiles, path, *, title: str = "") -> None:
-    """PNG of ``E(l) - E_0`` against ``l`` for one or more profiles."""
-    import matplotlib
+def plot_profiles(profiles, path=None, *, title: str = "", ax=None):
+    """``E(l) - E_0`` against ``l`` for one or more profiles, on ``ax`` (a new figure if
+    None), written as a PNG at ``path`` when given; returns the Axes (conventions in
+    :mod:`vertexmix.plot`)."""
+    from .plot import new_axes, save_axes
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from .atomic import savefig
-
-    fig, ax = plt.subplots(figsize=(5, 3.6))
+    made = ax is None
+    if made:
+        ax = new_axes((5, 3.6), for_file=path is not None)
     for p in profiles:
         ax.plot(p.lengths, p.energies - p.e0, "-", lw=1, alpha=0.8 if len(profiles) < 10 else 0.3,
                 marker="o" if len(profiles) == 1 else None, ms=3)
@@ -480,31 +479,26 @@ def plot_profiles(profiles, path, *, title: str = "") -> None:
     ax.invert_xaxis()
     if title:
         ax.set_title(title, fontsize=9)
-    fig.tight_layout()
-    savefig(fig, path, dpi=150)
-    plt.close(fig)
+    return save_axes(ax, path, dpi=150, tight=made)
 
 
-def plot_map(values, x, y, path, *, xlabel: str, ylabel: str, title: str = "") -> None:
-    """PNG heat map of barriers ``values[len(y), len(x)]``."""
-    import matplotlib
+def plot_map(values, x, y, path=None, *, xlabel: str, ylabel: str, title: str = "",
+             ax=None):
+    """Heat map of barriers ``values[len(y), len(x)]`` on ``ax`` (a new figure if None),
+    written as a PNG at ``path`` when given; returns the Axes."""
+    from .plot import new_axes, save_axes
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from .atomic import savefig
-
-    fig, ax = plt.subplots(figsize=(5, 4))
+    made = ax is None
+    if made:
+        ax = new_axes((5, 4), for_file=path is not None)
     im = ax.pcolormesh(x, y, values, shading="nearest", cmap="coolwarm",
                        vmin=0.0, vmax=max(float(np.nanmax(values)), 1e-6))
-    fig.colorbar(im, ax=ax, label="barrier E(0) - E(l_H)")
+    ax.figure.colorbar(im, ax=ax, label="barrier E(0) - E(l_H)")
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
     if title:
         ax.set_title(title, fontsize=9)
-    fig.tight_layout()
-    savefig(fig, path, dpi=150)
-    plt.close(fig)
+    return save_axes(ax, path, dpi=150, tight=made)
 
 
 __all__ = ["CLASS_NAMES", "HEX_EDGE", "ZERO_LENGTH", "BarrierProfile", "ClassSample",

@@ -168,17 +168,15 @@ def ratio_vs_alpha(alphas, *, s0: float = 3.85, ka: float = 1.0, n_cells: int = 
     return rows
 
 
-def plot_ratios(rows: list[dict], path, *, key: str) -> None:
-    """PNG of ``<E_s>/<E_m>`` (error bars: two standard errors) against ``key``
-    (``"delta"`` or ``"alpha"``), one curve per ``n_cells``."""
-    import matplotlib
+def plot_ratios(rows: list[dict], path=None, *, key: str, ax=None):
+    """``<E_s>/<E_m>`` (error bars: two standard errors) against ``key`` (``"delta"`` or
+    ``"alpha"``), one curve per ``n_cells``, on ``ax`` (a new figure if None), written as
+    a PNG at ``path`` when given; returns the Axes (conventions in :mod:`vertexmix.plot`)."""
+    from .plot import new_axes, save_axes
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from .atomic import savefig
-
-    fig, ax = plt.subplots(figsize=(4.5, 3.5))
+    made = ax is None
+    if made:
+        ax = new_axes((4.5, 3.5), for_file=path is not None)
     for n in sorted({r["n_cells"] for r in rows}):
         sel = [r for r in rows if r["n_cells"] == n]
         ax.errorbar([r[key] for r in sel], [r["ratio_of_means"] for r in sel],
@@ -188,6 +186,4 @@ def plot_ratios(rows: list[dict], path, *, key: str) -> None:
     ax.set_xlabel({"delta": "shape disparity Delta", "alpha": "area ratio alpha"}.get(key, key))
     ax.set_ylabel("<E_s> / <E_m>  (+- 2 SE)")
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    savefig(fig, path, dpi=150)
-    plt.close(fig)
+    return save_axes(ax, path, dpi=150, tight=made)

@@ -122,14 +122,14 @@ def _segments(tissue: Tissue, vertices: np.ndarray) -> tuple[np.ndarray, np.ndar
 def plot_tension_map(tissue: Tissue, model, ax=None, *, max_width: float = 3.0,
                      title: str | None = None):
     """Edges drawn with width proportional to ``|T_e|`` (red positive, blue negative),
-    heterotypic edges dash-dotted, over cells faintly coloured by type. Returns the Axes."""
-    import matplotlib.pyplot as plt
+    heterotypic edges dash-dotted, over cells faintly coloured by type, on ``ax`` (a new
+    figure if None). Returns the Axes (conventions in :mod:`vertexmix.plot`)."""
     from matplotlib.collections import LineCollection
 
-    from .plot import plot_tissue
+    from .plot import new_axes, plot_tissue
 
     if ax is None:
-        _, ax = plt.subplots(figsize=(6, 6 * tissue.box[1] / tissue.box[0]))
+        ax = new_axes((6, 6 * tissue.box[1] / tissue.box[0]))
     plot_tissue(tissue, ax, edgecolor="none", linewidth=0.0, legend=False)
     for coll in ax.collections:
         coll.set_alpha(0.35)
@@ -160,13 +160,11 @@ def plot_tension_map(tissue: Tissue, model, ax=None, *, max_width: float = 3.0,
 def plot_tension_histogram(tissue: Tissue, model, ax=None, *, bins: int = 30,
                            title: str | None = None):
     """Histograms of heterotypic (black) and homotypic (by type colour) tensions, with
-    vertical lines at their means. Returns the Axes."""
-    import matplotlib.pyplot as plt
-
-    from .plot import TYPE_COLORS
+    vertical lines at their means, on ``ax`` (a new figure if None). Returns the Axes."""
+    from .plot import TYPE_COLORS, new_axes
 
     if ax is None:
-        _, ax = plt.subplots(figsize=(5, 3.5))
+        ax = new_axes((5, 3.5))
     et = edge_tensions(tissue, model)
     inner = et.kind >= 0
     edges = np.histogram_bin_edges(et.tension[inner], bins=bins)
@@ -186,21 +184,25 @@ def plot_tension_histogram(tissue: Tissue, model, ax=None, *, bins: int = 30,
     return ax
 
 
-def save_tension_figure(tissues: dict, model, path) -> None:
-    """One row per tissue (``{label: tissue}``): tension map and histogram; PNG at ``path``."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+def save_tension_figure(tissues: dict, model, path, *, axes=None):
+    """One row per tissue (``{label: tissue}``): tension map and histogram, on ``axes``
+    (``len(tissues) x 2``; a new bare figure if None), PNG at ``path``; returns the array
+    of Axes (conventions in :mod:`vertexmix.plot`)."""
     from .atomic import savefig
 
-    n = len(tissues)
-    fig, axes = plt.subplots(n, 2, figsize=(10, 4.8 * n), squeeze=False,
-                             gridspec_kw={"width_ratios": [1.1, 1]})
+    made = axes is None
+    if made:
+        from matplotlib.figure import Figure
+
+        n = len(tissues)
+        axes = Figure(figsize=(10, 4.8 * n)).subplots(n, 2, squeeze=False,
+                                                      gridspec_kw={"width_ratios": [1.1, 1]})
+    axes = np.asarray(axes).reshape(len(tissues), 2)
     for row, (label, t) in zip(axes, tissues.items(), strict=True):
         plot_tension_map(t, model, row[0], title=f"{label}: line tension map")
         plot_tension_histogram(t, model, row[1], title=f"{label}: tension histograms")
-    fig.tight_layout()
+    fig = axes[0, 0].figure
+    if made:
+        fig.tight_layout()
     savefig(fig, path, dpi=130)
-    plt.close(fig)
+    return axes
