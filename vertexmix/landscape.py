@@ -31,7 +31,8 @@ LANDSCAPE_FIRE = FIRE(tol=1e-13, max_steps=100_000)
 @dataclass
 class SortedMixed:
     """Energies of ``n`` realizations (arrays): ``e_sorted``, ``e_mixed``, whether each
-    minimization converged (``ok_sorted``, ``ok_mixed``), the DP of the sorted state after
+    minimization converged (``ok_sorted``, ``ok_mixed``; ``n_stalled`` of them by the energy
+    stall criterion of :mod:`vertexmix.minimize`), the DP of the sorted state after
     annealing (``dp_sorted``) and the time it was annealed (``anneal_sorted``, tau; less
     than asked when it stopped staying sorted, :mod:`vertexmix.anneal`; the mixed state is
     annealed as long, with the same noise) and the annealing step used (``anneal_dt``,
@@ -47,6 +48,7 @@ class SortedMixed:
     anneal_sorted: np.ndarray
     anneal_dt: np.ndarray
     anneal: Anneal = TABLE_ANNEAL
+    n_stalled: int = 0
 
     @property
     def used(self) -> np.ndarray:
@@ -63,7 +65,7 @@ class SortedMixed:
         n = int(u.sum())
         out = {"n_cells": self.n_cells, "realizations": int(u.size), "n_used": n,
                "converged": int(self.ok_sorted.sum() + self.ok_mixed.sum()),
-               "minimizations": 2 * int(u.size),
+               "minimizations": 2 * int(u.size), "n_stalled": int(self.n_stalled),
                "converged_fraction": float((self.ok_sorted.sum() + self.ok_mixed.sum())
                                            / max(1, 2 * u.size)),
                **self.anneal.as_dict(self.model),
@@ -121,7 +123,7 @@ def _one(args) -> tuple:
     rs = minimize(a_s.tissue, model, fire)
     rm = minimize(a_m.tissue, model, fire)
     return (rs.energy, rm.energy, rs.converged, rm.converged, a_s.dp_after, a_s.time,
-            min(a_s.dt, a_m.dt))
+            min(a_s.dt, a_m.dt), int(rs.stalled) + int(rm.stalled))
 
 
 def sorted_vs_mixed(model: VertexModel, n_cells: int = 400, n_realizations: int = 250, *,
@@ -141,9 +143,9 @@ def sorted_vs_mixed(model: VertexModel, n_cells: int = 400, n_realizations: int 
             out = list(ex.map(_one, tasks))
     else:
         out = [_one(t) for t in tasks]
-    es, em, oks, okm, dps, ts, dts = (np.array(x) for x in zip(*out, strict=True))
+    es, em, oks, okm, dps, ts, dts, stalls = (np.array(x) for x in zip(*out, strict=True))
     return SortedMixed(model, int(n_cells), es, em, oks.astype(bool), okm.astype(bool), dps,
-                       ts, dts, anneal)
+                       ts, dts, anneal, int(stalls.sum()))
 
 
 def ratio_vs_delta(deltas, *, s_av: float = 3.85, ka: float = 100.0, n_cells: int = 400,
