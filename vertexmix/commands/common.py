@@ -67,16 +67,39 @@ def add_json_flag(parser: argparse.ArgumentParser) -> None:
                         help="print one JSON object on stdout instead of text")
 
 
+def _text(value) -> str:
+    """One value as table text: floats to 6 significant digits, missing (None, NaN, an
+    empty list or dict) as ``-``, lists as comma-separated values."""
+    if value is None or (isinstance(value, float) and not math.isfinite(value)) or (
+            isinstance(value, (list, tuple, dict)) and not value):
+        return "-"
+    if isinstance(value, float):
+        return f"{value:.6g}"
+    if isinstance(value, (list, tuple)):
+        return ", ".join(_text(v) for v in value)
+    return str(value)
+
+
+def _rows(prefix: str, value, out: list[tuple[str, str]]) -> None:
+    """Nested dicts as dotted keys (``d_eff_by_type.0``), in order."""
+    if isinstance(value, dict) and value:
+        for k, v in value.items():
+            _rows(f"{prefix}.{k}" if prefix else str(k), v, out)
+    else:
+        out.append((prefix, _text(value)))
+
+
 def emit(summary: dict, as_json: bool, title: str = "") -> None:
-    """Print a summary as one JSON object, or as aligned ``key: value`` lines."""
+    """Print a summary as one JSON object, or as an aligned two-column table (nested
+    values under dotted keys)."""
     if as_json:
         print(to_json(summary))
         return
     if title:
         print(title)
-    width = max((len(k) for k in summary), default=0)
-    for key, value in summary.items():
-        if isinstance(value, float):
-            value = f"{value:.6g}" if math.isfinite(value) else "-"
-        print(f"  {key:<{width}}  {value}")
+    rows: list[tuple[str, str]] = []
+    _rows("", summary, rows)
+    width = max((len(k) for k, _ in rows), default=0)
+    for key, text in rows:
+        print(f"  {key:<{width}}  {text}")
     sys.stdout.flush()
