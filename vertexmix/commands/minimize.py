@@ -13,8 +13,8 @@ def add_source_args(p: argparse.ArgumentParser) -> None:
     """Tissue/model flags (as ``run``), ``--seed`` and ``--frame TRAJ.h5:INDEX``."""
     add_config_args(p, sections=("tissue", "model"))
     p.add_argument("--seed", dest="cfg_run_seed", metavar="X", default=None,
-                   help="random seed of the tissue, the types and the annealing noise "
-                        "(default 1)")
+                   help="random seed of the tissue, the types and (where the command "
+                        "anneals) the annealing noise (default 1)")
     p.add_argument("--frame", metavar="TRAJ.h5:INDEX",
                    help="start from frame INDEX of a trajectory (its model is used)")
 
