@@ -32,9 +32,27 @@ def register(sub) -> None:
     p.add_argument("--backend", choices=("cpu", "gpu"), default="cpu",
                    help="cpu: the sweeps' runs in worker processes (default); gpu: in "
                         "batches on the GPU (needs numba-cuda)")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", dest="params",
+                   help="replace a parameter of the scale, VALUE in JSON, e.g. --set "
+                        "'n_cells=[100, 400]' --set 'realizations={\"100\": 50, \"400\": 50}'"
+                        " (repeatable; the verdict lists what differs from the paper)")
     add_json_flag(p)
     add_progress_flag(p)
     p.set_defaults(func=main)
+
+
+def parse_changes(items: list[str]) -> dict:
+    """``KEY=VALUE`` strings (VALUE in JSON, or a bare word) as a dict."""
+    out = {}
+    for item in items:
+        key, sep, text = item.partition("=")
+        if not sep or not key.strip():
+            raise ConfigError(f"--set: expected KEY=VALUE, got {item!r}")
+        try:
+            out[key.strip()] = json.loads(text)
+        except json.JSONDecodeError:
+            out[key.strip()] = text
+    return out
 
 
 def main(args) -> int:
@@ -69,7 +87,8 @@ def main(args) -> int:
         raise ConfigError(f"reproduce: unknown {exc.args[0]}") from None
     verdict = studies.run_study(study, args.scale, args.out, workers=args.workers,
                                 scheduler=args.scheduler, backend=args.backend,
-                                progress=show_progress(args))
+                                progress=show_progress(args),
+                                params=parse_changes(args.params))
     if args.json:
         print(json.dumps(verdict, default=float))
     else:

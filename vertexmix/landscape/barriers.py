@@ -17,6 +17,7 @@ four-cell cluster: :mod:`vertexmix.landscape.four_cell`.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
@@ -24,6 +25,7 @@ from ..analysis.statistics import mean_sem
 from ..base.errors import ConfigError
 from ..base.optional import require
 from ..base.progress import progress_bar
+from ..base.tasks import TaskStore, ordered_results
 from ..engine.fire import FIRE
 from ..engine.geometry import edge_length
 from ..engine.model import VertexModel
@@ -225,7 +227,8 @@ def sample_class(model: VertexModel, name: str, n_edges: int = DEFAULT_EDGES, *,
                  seed: int = 0, tissue: Tissue | None = None, max_tissues: int = 1000,
                  n_steps: int = DEFAULT_STEPS, fire: FIRE = BARRIER_FIRE,
                  anneal: Anneal = TABLE_ANNEAL, per_tissue: int | None = None,
-                 workers: int = 1, progress: bool = False) -> ClassSample:
+                 workers: int = 1, progress: bool = False,
+                 store: TaskStore | str | Path | None = None) -> ClassSample:
     """Barriers of ``n_edges`` random edges of class ``name``.
 
     With ``tissue`` given, edges come from that one tissue (annealed and relaxed first; at
@@ -236,7 +239,11 @@ def sample_class(model: VertexModel, name: str, n_edges: int = DEFAULT_EDGES, *,
     ``SeedSequence(seed).spawn(...)[m]``, and its class edges are taken in a seeded random
     order, so the result does not depend on ``workers`` (spawned processes that each take
     whole tissues, consumed in order; the last tissues in flight may be computed and
-    dropped). A class absent from every tissue tried raises :class:`ConfigError`.
+    dropped). A class absent from every tissue tried raises :class:`ConfigError`. With a
+    ``store`` folder each tissue's profiles are kept as they finish and not computed again
+    (:mod:`vertexmix.base.tasks`): a killed sample resumes, and a larger one with the
+    same ``per_tissue`` extends it (a tissue's task asks for ``min(n_edges, per_tissue)``
+    edges).
     ``progress`` shows the edges done on a bar on stderr (:mod:`vertexmix.base.progress`).
     """
     k = class_index(name)
@@ -258,38 +265,20 @@ def sample_class(model: VertexModel, name: str, n_edges: int = DEFAULT_EDGES, *,
     dts: list = []
     n_t = 0
     bar = progress_bar(n_edges, enabled=progress, desc=f"class {name}", unit="edge")
-    if workers == 1:
-        while len(profiles) < n_edges and n_t < limit:
-            done, dt = _tissue_barriers(task(n_t, min(n_edges - len(profiles), cap)))
-            profiles += done
-            origin += [n_t] * len(done)
-            dts.append(dt)
-            n_t += 1
-            bar.update(len(done))
-    else:
-        # tissues are consumed in order while `workers` more are in flight; a tissue's time
-        # varies several-fold (minimizations that hit the step cap), so no lockstep batches
-        import multiprocessing as mp
-        from collections import deque
-        from concurrent.futures import ProcessPoolExecutor
-
-        with ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn")) as pool:
-            pending: deque = deque()
-            submitted = 0
-            while len(profiles) < n_edges and (pending or submitted < limit):
-                while len(pending) < workers and submitted < limit:
-                    pending.append(pool.submit(_tissue_barriers,
-                                               task(submitted, min(n_edges, cap))))
-                    submitted += 1
-                done, dt = pending.popleft().result()
-                dts.append(dt)
-                done = done[: n_edges - len(profiles)]
-                profiles += done
-                origin += [n_t] * len(done)
-                n_t += 1
-                bar.update(len(done))
-            for fut in pending:
-                fut.cancel()
+    # every tissue is asked for min(n_edges, cap) edges and the last one is cut, so that a
+    # tissue's task (and its stored result) does not depend on what came before it
+    tasks = (task(m, min(n_edges, cap)) for m in range(limit))
+    results = ordered_results(_tissue_barriers, tasks, workers=workers, store=store)
+    for done, dt in results:
+        dts.append(dt)
+        done = done[: n_edges - len(profiles)]
+        profiles += done
+        origin += [n_t] * len(done)
+        n_t += 1
+        bar.update(len(done))
+        if len(profiles) >= n_edges:
+            break
+    results.close()
     bar.close()
     if not profiles:
         where = "the tissue" if tissue is not None else f"{n_t} random tissues"

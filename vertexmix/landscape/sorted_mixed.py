@@ -14,12 +14,13 @@ is dominated by near-zero denominators). The paper scans ``Delta`` at
 
 from __future__ import annotations
 
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, replace
+from pathlib import Path
 
 import numpy as np
 
 from ..analysis.statistics import mean_sem
+from ..base.tasks import TaskStore, ordered_results
 from ..engine.fire import FIRE
 from ..engine.model import VertexModel
 from .anneal import TABLE_ANNEAL, Anneal, anneal
@@ -128,21 +129,18 @@ def _one(args) -> tuple:
 
 def sorted_vs_mixed(model: VertexModel, n_cells: int = 400, n_realizations: int = 250, *,
                     seed: int = 0, fire: FIRE = LANDSCAPE_FIRE, anneal: Anneal = TABLE_ANNEAL,
-                    workers: int = 1) -> SortedMixed:
+                    workers: int = 1, store: TaskStore | str | Path | None = None
+                    ) -> SortedMixed:
     """Anneal and minimize ``n_realizations`` tessellations sorted and mixed (module doc).
 
     Realization ``k`` uses seed ``(seed, k)``, so results do not depend on ``workers``
-    (processes started with ``spawn``; numba threads do not survive ``fork``).
+    (processes started with ``spawn``; numba threads do not survive ``fork``). With a
+    ``store`` folder every realization is kept as it finishes and not computed again
+    (:mod:`vertexmix.base.tasks`): a killed run resumes, a larger one extends it.
     """
     tasks = [(model, int(n_cells), [int(seed), k], fire, anneal)
              for k in range(int(n_realizations))]
-    if workers > 1:
-        import multiprocessing as mp
-
-        with ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn")) as ex:
-            out = list(ex.map(_one, tasks))
-    else:
-        out = [_one(t) for t in tasks]
+    out = list(ordered_results(_one, tasks, workers=workers, store=store))
     es, em, oks, okm, dps, ts, dts, stalls = (np.array(x) for x in zip(*out, strict=True))
     return SortedMixed(model, int(n_cells), es, em, oks.astype(bool), okm.astype(bool), dps,
                        ts, dts, anneal, int(stalls.sum()))

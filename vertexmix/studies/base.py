@@ -93,6 +93,12 @@ class Context:
     def out(self) -> Path:
         return self.root / self.study.name
 
+    @property
+    def tasks(self) -> Path:
+        """``<study>/tasks/``: the results of the study's landscape tasks, kept as they
+        finish so that a killed or larger run reuses them (:mod:`vertexmix.base.tasks`)."""
+        return self.out / "tasks"
+
     def figure(self, fig, name: str, dpi: int = 110) -> Path:
         """Save a matplotlib figure as ``<study>/<name>.png`` (one of
         :func:`vertexmix.plot.studies.plt_figure`:
@@ -143,11 +149,15 @@ def shrunk(params: dict, paper: dict) -> list[str]:
 
 def run_study(study: Study, scale: str = "quick", out: str | Path = "reproduce", *,
               workers: int | None = None, scheduler: str | None = None,
-              backend: str = "cpu", progress: bool = False) -> dict:
+              backend: str = "cpu", progress: bool = False,
+              params: Mapping | None = None) -> dict:
     """Run ``study`` at ``scale`` into ``out`` (module doc); returns the verdict dict.
     ``backend="gpu"``: its sweeps run in GPU batches (vertexmix.gpu); ``progress``: bars of
-    its sweeps and barrier samples on stderr (:mod:`vertexmix.base.progress`)."""
-    params = study.params(scale)
+    its sweeps and barrier samples on stderr (:mod:`vertexmix.base.progress`). ``params``
+    replaces parameters of the scale (e.g. the paper scale with 50 realizations:
+    ``{"realizations": {"100": 50, "400": 50}, "n_cells": [100, 400]}``); the verdict lists
+    every difference from the paper's parameters."""
+    params = with_params(study, scale, params)
     ctx = Context(study, scale, params, Path(out), workers, scheduler, backend, progress)
     ctx.out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
@@ -169,6 +179,32 @@ def run_study(study: Study, scale: str = "quick", out: str | Path = "reproduce",
     write_text(ctx.out / "verdict.txt", verdict_text(verdict))
     write_json(ctx.out / "verdict.json", verdict)
     return verdict
+
+
+def with_params(study: Study, scale: str, changes: Mapping | None) -> dict:
+    """The parameters of ``study`` at ``scale`` with ``changes`` in place; a name the scale
+    does not have, or a value of another kind than the scale's, is a ConfigError."""
+    params = study.params(scale)
+    for key, value in (changes or {}).items():
+        if key not in params:
+            raise ConfigError(f"params: {study.name} has no parameter {key!r} (it has "
+                              f"{', '.join(sorted(params))})")
+        old = params[key]
+        if old is not None and not _same_kind(old, value):
+            raise ConfigError(f"params: {key} is {type(old).__name__} at scale {scale} "
+                              f"({old!r}), got {value!r}")
+        params[key] = value
+    return params
+
+
+def _same_kind(old, new) -> bool:
+    if isinstance(old, bool) or isinstance(new, bool):
+        return isinstance(old, bool) and isinstance(new, bool)
+    if isinstance(old, (int, float)):
+        return isinstance(new, (int, float))
+    if isinstance(old, (list, tuple)):
+        return isinstance(new, (list, tuple))
+    return isinstance(new, type(old))
 
 
 def verdict_text(v: dict) -> str:

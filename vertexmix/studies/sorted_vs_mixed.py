@@ -64,10 +64,10 @@ def compute(ctx: Context) -> list[Check]:
         k = p["realizations"][str(n)]
         rows["delta"] += landscape.ratio_vs_delta(p["delta"], s_av=p["s_av"], ka=p["ka_delta"],
                                                   n_cells=n, n_realizations=k, fire=fire,
-                                                  workers=workers)
+                                                  workers=workers, store=ctx.tasks)
         rows["alpha"] += landscape.ratio_vs_alpha(p["alpha"], s0=p["s_av"], ka=p["ka_alpha"],
                                                   n_cells=n, n_realizations=k, fire=fire,
-                                                  workers=workers)
+                                                  workers=workers, store=ctx.tasks)
     models = {"delta": lambda r: VertexModel.bidisperse(p["s_av"], r["delta"], ka=p["ka_delta"]),
               "alpha": lambda r: VertexModel.bidisperse(p["s_av"], 0.0, r["alpha"],
                                                         ka=p["ka_alpha"])}

@@ -76,7 +76,7 @@ def compute(ctx: Context) -> list[Check]:
 
     p = ctx.params
     kw = {"n_cells": p["n_cells"], "workers": max(1, ctx.workers or 1),
-          "per_tissue": p.get("per_tissue"), "progress": ctx.progress}
+          "per_tissue": p.get("per_tissue"), "progress": ctx.progress, "store": ctx.tasks}
     shape = []
     for s in p["s_av"]:
         for d in p["delta"]:

@@ -1,0 +1,148 @@
+"""Deterministic tasks run in order over worker processes, each result kept on disk.
+
+The landscape studies are many independent, seeded tasks (one annealed and minimized tiling,
+one relaxed tissue and its edge barriers) whose results do not depend on where or when they
+run. :func:`ordered_results` yields ``fn(task)`` for each task in order, with ``workers``
+tasks in flight at a time (processes started with ``spawn``: numba threads do not survive
+``fork``); the consumer may stop early, and the tasks still in flight are then dropped.
+
+With a ``store`` folder, every result is pickled to ``store/<digest>.pkl`` (atomically,
+:mod:`vertexmix.base.atomic`) as soon as it arrives, and a task whose file is there is
+not computed again. A computation killed in the middle resumes where it stopped, and a
+larger one (more realizations, a larger scale) reuses what a smaller one did. The digest
+is SHA-256 of
+
+* the task function's module and name,
+* the pickled task (its parameters and seeds), and
+* the source of the layers below the studies (:data:`CODE_PACKAGES`),
+
+so that a change of a parameter or of the physics code gives new files, never old results.
+A file that cannot be read back (cut short by a copy, written by another Python) is
+computed again. Results are pickles: keep a store to folders this user wrote.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import pickle
+from collections import deque
+from collections.abc import Callable, Iterable, Iterator
+from functools import lru_cache
+from pathlib import Path
+from typing import Any
+
+from .atomic import atomic_path
+
+CODE_PACKAGES = ("base", "engine", "voronoi", "analysis", "landscape")
+"""The sub-packages of vertexmix whose source enters every digest (what a landscape task
+computes with)."""
+FORMAT = 1
+"""Version of the store's file format (enters the digest)."""
+
+
+@lru_cache(maxsize=1)
+def code_digest() -> str:
+    """SHA-256 of the source files of :data:`CODE_PACKAGES`, in a fixed order."""
+    root = Path(__file__).resolve().parents[1]
+    h = hashlib.sha256()
+    for pkg in CODE_PACKAGES:
+        for path in sorted((root / pkg).rglob("*.py")):
+            h.update(str(path.relative_to(root)).encode())
+            h.update(path.read_bytes())
+    return h.hexdigest()
+
+
+def task_digest(fn: Callable, task: Any) -> str:
+    """The file name stem of ``fn(task)`` in a store (module doc)."""
+    h = hashlib.sha256(f"{FORMAT} {fn.__module__}.{fn.__qualname__} {code_digest()}".encode())
+    h.update(pickle.dumps(task, protocol=4))
+    return h.hexdigest()
+
+
+class TaskStore:
+    """Results of tasks kept in ``folder`` (module doc); ``hits`` counts the results read
+    back, ``computed`` those written."""
+
+    def __init__(self, folder: str | Path) -> None:
+        self.folder = Path(folder)
+        self.hits = 0
+        self.computed = 0
+
+    def path(self, fn: Callable, task: Any) -> Path:
+        return self.folder / f"{task_digest(fn, task)}.pkl"
+
+    def load(self, fn: Callable, task: Any) -> tuple[bool, Any]:
+        """``(True, result)`` when the store holds ``fn(task)``, else ``(False, None)``."""
+        try:
+            with open(self.path(fn, task), "rb") as fh:
+                value = pickle.load(fh)
+        except FileNotFoundError:
+            return False, None
+        except (OSError, EOFError, pickle.UnpicklingError, AttributeError, ImportError,
+                IndexError, TypeError, ValueError):
+            return False, None  # unreadable: computed again and rewritten
+        self.hits += 1
+        return True, value
+
+    def save(self, fn: Callable, task: Any, value: Any) -> None:
+        """Write ``fn(task) = value`` atomically."""
+        with atomic_path(self.path(fn, task)) as tmp:
+            tmp.write_bytes(pickle.dumps(value, protocol=4))
+        self.computed += 1
+
+
+def ordered_results(fn: Callable, tasks: Iterable, *, workers: int = 1,
+                    store: TaskStore | str | Path | None = None) -> Iterator:
+    """``fn(task)`` for each of ``tasks``, in order (module doc). ``fn`` must be a
+    module-level function (pickled to the workers); ``tasks`` may be a lazy iterable."""
+    if store is not None and not isinstance(store, TaskStore):
+        store = TaskStore(store)
+    tasks = iter(tasks)
+    if workers <= 1:
+        for task in tasks:
+            yield _get(fn, task, store)
+        return
+    import multiprocessing as mp
+    from concurrent.futures import ProcessPoolExecutor
+
+    with ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn")) as pool:
+        pending: deque = deque()  # (task, cached value or future)
+        try:
+            while True:
+                while sum(p[2] for p in pending) < workers:
+                    task = next(tasks, _END)
+                    if task is _END:
+                        break
+                    hit, value = (False, None) if store is None else store.load(fn, task)
+                    pending.append((task, value, False) if hit
+                                   else (task, pool.submit(fn, task), True))
+                if not pending:
+                    return
+                task, value, computed = pending.popleft()
+                if computed:
+                    value = value.result()
+                    if store is not None:
+                        store.save(fn, task, value)
+                yield value
+        finally:
+            for _, fut, computed in pending:
+                if computed:
+                    fut.cancel()
+
+
+_END = object()
+
+
+def _get(fn: Callable, task: Any, store: TaskStore | None) -> Any:
+    """``fn(task)`` from ``store`` or computed here (and saved)."""
+    if store is not None:
+        hit, value = store.load(fn, task)
+        if hit:
+            return value
+    value = fn(task)
+    if store is not None:
+        store.save(fn, task, value)
+    return value
+
+
+__all__ = ["CODE_PACKAGES", "TaskStore", "code_digest", "ordered_results", "task_digest"]
