@@ -132,7 +132,7 @@ def test_an_inverted_cell_is_an_error_not_an_absent_class():
 
 
 def test_fig5c_correlation_and_its_error():
-    from vertexmix.studies.t1_barriers import correlation, correlation_check
+    from vertexmix.studies.demixing_correlation import correlation, correlation_check
 
     x = [0.0, 0.01, 0.02, 0.03]
     # exact points: only r's own sampling error remains, 1 / sqrt(n - 3) in z = atanh r
@@ -158,3 +158,34 @@ def test_fig5c_correlation_and_its_error():
     r, se = correlation(x4, y4, [1e-9] * 4, [1e-9] * 4)
     c = correlation_check("c", r, se, 4, "")
     assert c.holds is None and "about 13 Deltas (now 4)" in c.detail
+
+
+def test_area_correlation_reads_the_area_mixtures_table(tmp_path):
+    from vertexmix import studies
+    from vertexmix.base.atomic import write_csv
+    from vertexmix.studies import demixing_correlation as dc
+    from vertexmix.studies.base import Context
+
+    study = studies.get("t1-barriers")
+    ctx = Context(study, "tiny", study.params("tiny"), tmp_path)
+    barriers = [{"s0": s0, "alpha": a, "delta_eb": 0.001 * a, "se": 1e-4}
+                for s0 in (3.82, 3.85) for a in (1.5, 2.0, 2.5, 3.0)]
+    assert dc.demixing_correlation(ctx, dc.AREA, barriers) is None  # no DP table yet
+    assert "run the study area-mixtures" in ctx.notes[0]
+    write_csv(tmp_path / "area-mixtures" / "summary.csv",
+              ["point", "alpha", "dp_excess", "dp_excess_sem"],
+              [[f"alpha = {a}", a, 0.01 * a, 0.001] for a in (1.0, 1.5, 2.0, 2.5)])
+    (ctx.out).mkdir(parents=True)
+    corr = dc.demixing_correlation(ctx, dc.AREA, barriers)
+    # s0 = 3.85 only, alpha = 3 outside the DP grid left out; the grid points exactly
+    assert [q["alpha"] for q in corr["rows"]] == [1.5, 2.0, 2.5]
+    assert [q["dp_excess"] for q in corr["rows"]] == pytest.approx([0.015, 0.02, 0.025])
+    assert corr["r"] == pytest.approx(1.0) and np.isnan(corr["z_se"])  # 3 points
+    assert (ctx.out / "figS6c.png").exists() and (ctx.out / "figS6c.csv").exists()
+    check = dc.demixing_check(dc.AREA, corr)
+    assert check.holds is None and "at least 4 alphas (now 3)" in check.detail
+    mid = dc.interpolate([{"alpha": 1.0, "dp_excess": 0.0, "dp_excess_sem": 0.002},
+                          {"alpha": 2.0, "dp_excess": 0.02, "dp_excess_sem": 0.002}],
+                         [{"alpha": 1.5, "delta_eb": 0.0, "se": 0.0}], "alpha")
+    assert mid[0]["dp_excess"] == pytest.approx(0.01)
+    assert mid[0]["dp_excess_sem"] == pytest.approx(0.002 / np.sqrt(2))

@@ -42,7 +42,8 @@ def _calls():
     return [
         ("t1_barriers", (2, 2), lambda ax: barriers.t1_barriers(shape, area, classes,
                                                                  title="t", axes=ax)),
-        ("fig5c", (1, 1), lambda ax: barriers.fig5c(dp, dp[1:], shape, title="t", axes=ax)),
+        ("barrier_vs_demixing", (1, 1), lambda ax: barriers.barrier_vs_demixing(
+            dp, dp[1:], shape, title="t", axes=ax)),
         ("four_cell", (2, 2), lambda ax: barriers.four_cell(
             [3.8, 3.9], [0.5, 2.0], grid, grid, {3.85: [0.0, 0.01]}, {3.85: [0.0, 0.01]},
             [-0.1, 0.1], s_star=3.813, axes=ax)),

@@ -118,3 +118,9 @@ def test_reproduce_set_errors_are_one_line(item, message, tmp_path, capsys):
                      str(tmp_path), "--set", item])
     err = capsys.readouterr().err.strip()
     assert code == 2 and err.count("\n") == 0 and message in err
+
+
+def test_documentation_does_not_enter_the_code_digest():
+    code = 'A = 1\n"""Doc of A."""\ndef f(x):\n    """Doc."""\n    return x  # note\n'
+    assert T.code_text(code) == T.code_text('A = 1\ndef f(x):\n    """Other."""\n    return x\n')
+    assert T.code_text(code) != T.code_text('def f(x):\n    return x + 1\n')

@@ -14,15 +14,18 @@ is SHA-256 of
 
 * the task function's module and name,
 * the pickled task (its parameters and seeds), and
-* the source of the layers below the studies (:data:`CODE_PACKAGES`),
+* the code of the layers below the studies (:data:`CODE_PACKAGES`): each module's syntax
+  tree without its docstrings (``ast.dump``), so that an edit of the documentation or of a
+  comment keeps the results, and a change of a parameter or of the code gives new files,
+  never old results.
 
-so that a change of a parameter or of the physics code gives new files, never old results.
 A file that cannot be read back (cut short by a copy, written by another Python) is
 computed again. Results are pickles: keep a store to folders this user wrote.
 """
 
 from __future__ import annotations
 
+import ast
 import hashlib
 import pickle
 from collections import deque
@@ -42,14 +45,29 @@ FORMAT = 1
 
 @lru_cache(maxsize=1)
 def code_digest() -> str:
-    """SHA-256 of the source files of :data:`CODE_PACKAGES`, in a fixed order."""
+    """SHA-256 of the code of :data:`CODE_PACKAGES` (module doc), in a fixed order."""
     root = Path(__file__).resolve().parents[1]
     h = hashlib.sha256()
     for pkg in CODE_PACKAGES:
         for path in sorted((root / pkg).rglob("*.py")):
             h.update(str(path.relative_to(root)).encode())
-            h.update(path.read_bytes())
+            h.update(code_text(path.read_text()).encode())
     return h.hexdigest()
+
+
+def code_text(source: str) -> str:
+    """``source`` as its syntax tree without docstrings (every bare string statement:
+    those of modules, classes, functions and attributes; comments are not in the tree)."""
+    tree = ast.parse(source)
+    for node in ast.walk(tree):
+        for name in ("body", "orelse", "finalbody"):
+            body = getattr(node, name, None)
+            if isinstance(body, list) and body and isinstance(body[0], ast.stmt):
+                kept = [s for s in body if not (isinstance(s, ast.Expr)
+                                                and isinstance(s.value, ast.Constant)
+                                                and isinstance(s.value.value, str))]
+                setattr(node, name, kept or [ast.Pass()])
+    return ast.dump(tree, include_attributes=False)
 
 
 def task_digest(fn: Callable, task: Any) -> str:

@@ -1,5 +1,5 @@
 """T1 energy barriers: one edge shrunk to zero length in a relaxed tissue (paper:
-"Zero-temperature T1 energy barriers", Fig. 5, S6-S8).
+"Zero-temperature T1 energy barriers", Fig. 5, S6, S9).
 
 Tissue barrier. The tissue is first annealed (Brownian dynamics at T = 0.01, Table S4;
 :mod:`vertexmix.landscape.anneal`) and relaxed with FIRE (energy ``E_0``). A chosen edge of

@@ -1,4 +1,4 @@
-"""The symmetric four-cell cluster and its T1 barrier (paper SI, Fig. S6-S8).
+"""The symmetric four-cell cluster and its T1 barrier (paper SI, Fig. S7, S8).
 
 Four unit-area regular hexagons around one edge
 (:func:`vertexmix.engine.build.four_cell_cluster`): the pair sharing it (type 1) and the
@@ -40,7 +40,7 @@ def four_cell_model(s0_pair: float, s0_other: float, a0_ratio: float = 1.0, *,
 def four_cell_barrier(s0_pair: float, s0_other: float | None = None, a0_ratio: float = 1.0, *,
                       n_steps: int = FOUR_CELL_STEPS, ka: float = FOUR_CELL_KA,
                       fire: FIRE = FOUR_CELL_FIRE) -> BarrierProfile:
-    """Barrier of the symmetric four-cell cluster (paper SI, Fig. S6-S7).
+    """Barrier of the symmetric four-cell cluster (paper SI, Fig. S7, S8).
 
     The shared edge is held at ``l_k = l_H (1 - k/n_steps)``, each minimization started from
     the previous one; ``barrier = E(0) - E(l_H)``. For one cell type the barrier vanishes

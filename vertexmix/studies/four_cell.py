@@ -1,4 +1,4 @@
-"""Fig. S6, S7: T1 barriers of the symmetric four-cell cluster (shape and area).
+"""Fig. S7, S8: T1 barriers of the symmetric four-cell cluster (shape and area).
 
 Four unit-area hexagons around one edge
 (:func:`vertexmix.landscape.four_cell.four_cell_barrier`): the pair ``U, D`` shares the
@@ -142,7 +142,7 @@ def _checks(s0, ratio, shape, area, cut_shape, cut_area, dmax: float) -> list[Ch
     ]
 
 
-STUDY = Study("four-cell", "Fig. S6, S7",
+STUDY = Study("four-cell", "Fig. S7, S8",
               "four-cell T1 barriers vanish above s0* = 3.813 only for a fluid-like T1 pair; "
               "area disparity shifts the vanishing point up; shape barriers exceed area ones",
               {"paper": PAPER, "quick": QUICK, "tiny": TINY}, compute, cost)

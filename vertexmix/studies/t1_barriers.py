@@ -1,4 +1,4 @@
-"""Fig. 5, S8 (and the barrier half of Fig. 5c): T1 energy barriers by topology, Table S4.
+"""Fig. 5, S6, S9: T1 energy barriers by topology, Table S4.
 
 In relaxed random tissues of N = 80 cells with random 50:50 types, one edge at a time is
 shrunk to zero length while the rest relaxes (FIRE), ``E_b = E(l = 0) - E_0``
@@ -7,20 +7,17 @@ invades the cluster of the three others) give ``E_b`` against the signed dispari
 ``Delta_s = s0_minority - s0_cluster`` (> 0: a stiffer cluster), and
 ``delta E_b(Delta) = E_b(+Delta) - E_b(-Delta)``. Area mixtures: ``alpha_s =
 A0_cluster / A0_minority`` (> 1: a cluster of large cells), ``delta E_b(alpha) =
-E_b(alpha_s = alpha) - E_b(alpha_s = 1/alpha)``. Fig. S8: mean barrier of all 9 classes.
+E_b(alpha_s = alpha) - E_b(alpha_s = 1/alpha)`` (Fig. S6a, b). Fig. S9: mean barrier of all 9
+classes.
 
 Every tissue is annealed first (Brownian dynamics at T = 0.01 for
 :data:`vertexmix.landscape.anneal.DEFAULT_TIME`, Table S4) and relaxed with FIRE (max |F| < 1e-13,
 1e5 steps); profiles whose minimizations did not converge are counted and left out.
 
-Fig. 5c: ``delta E_b(Delta)`` at ``s_av = 3.85`` against the demixing relative to the mixed
-state, ``DP_f(Delta) - dp_random``, read from the shape-mixtures study's table
-(``OUT/shape-mixtures/summary.csv``, run it first with the same ``--out`` and scale) and
-interpolated linearly to the barrier Deltas (Table S1 and S4 use different Delta grids);
-their Pearson correlation ``r``, decided on Fisher's ``z = atanh r``, whose standard error
-combines r's own sampling error ``1 / sqrt(n - 3)`` over the ``n`` Deltas with the spread of
-``z`` over redraws of the points within their error bars: undefined, hence undecided, for
-``n <= 3``.
+Fig. 5c and S6c: ``delta E_b`` at ``s_av = 3.85`` (shape) and ``s0 = 3.85`` (area) against
+the demixing relative to the mixed state, ``DP_f - dp_random``, of the shape-mixtures and
+area-mixtures studies (run them first with the same ``--out`` and scale), and their
+correlation (:mod:`vertexmix.studies.demixing_correlation`).
 
 Table S4's "Ensembles 250" is read as 250 edges per class and point (``edges``), taken
 from as few random tissues as hold them (at paper scale every edge of the class in a
@@ -38,10 +35,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..plot.studies.barriers import fig5c, t1_barriers
+from ..plot.studies.barriers import t1_barriers
 from .base import Context, Study
+from .demixing_correlation import AREA, SHAPE, demixing_check, demixing_correlation
 from .sorted_vs_mixed import tol_applied
-from .verdicts import N_SE, Check, Scale, combined_se, every, fmt, significance, trend_check
+from .verdicts import Check, Scale, combined_se, every, fmt, significance, trend_check
 
 PAPER = {"n_cells": 80, "edges": 250, "s_av": [3.79, 3.85, 3.88], "delta": [0.04, 0.08, 0.12],
          "s0_area": [3.82, 3.85, 3.88], "alpha": [1.5, 2.0, 2.5], "ka_delta": 100.0,
@@ -53,9 +51,6 @@ TINY = {**PAPER, "n_cells": 36, "edges": 2, "per_tissue": 1, "s_av": [3.85], "de
 SECONDS_PER_EDGE = 1.0
 """Measured: one 20-step shrink at N = 80 with its share of tissue annealings and
 relaxations (0.4 s before annealing; docs/performance.md)."""
-DP_STUDY = "shape-mixtures"
-"""The study whose ``summary.csv`` gives DP_f(Delta) for Fig. 5c."""
-MC_DRAWS = 2000
 ROUNDING = 1e-12
 """A barrier's standard error below this (energy, Kp <A0>) is rounding, not a measurement
 error: vanishing barriers come out at 1e-23 to 1e-22 with errors of the same size (the
@@ -115,7 +110,8 @@ def compute(ctx: Context) -> list[Check]:
     ctx.table("area_barriers", area)
     ctx.table("class_barriers", classes)
     _plot(ctx, shape, area, classes)
-    corr = _fig5c(ctx, shape)
+    corr = {SHAPE.name: demixing_correlation(ctx, SHAPE, shape),
+            AREA.name: demixing_correlation(ctx, AREA, area)}
     n_ok = sum(r["n_converged"] for r in shape + area + classes)
     n_all = sum(r.get("n_profiles", r.get("n_edges", 0)) for r in shape + area + classes)
     n_st = sum(r["n_stalled"] for r in shape + area + classes)
@@ -168,76 +164,6 @@ def _asymmetry(model, hard: str, easy: str, keys: tuple[str, str], n_edges: int,
             "anneal_dt_used": min(h.anneal_dt_used, e.anneal_dt_used)}
 
 
-def dp_excess_table(ctx: Context) -> list[dict] | None:
-    """Rows (``Delta``, ``dp_excess``, ``dp_excess_sem``) of the shape-mixtures study in the
-    same output folder, or None (with a note) when it has not been run."""
-    import csv
-
-    path = ctx.root / DP_STUDY / "summary.csv"
-    if not path.exists():
-        ctx.notes.append(f"Fig. 5c needs DP_f: run the study {DP_STUDY} at scale {ctx.scale} "
-                         f"into the same output folder first ({path} is missing)")
-        return None
-    with open(path, newline="") as fh:
-        rows = [r for r in csv.DictReader(fh) if r.get("Delta") not in (None, "")]
-    return [{"delta": float(r["Delta"]), "dp_excess": float(r["dp_excess"]),
-             "dp_excess_sem": float(r["dp_excess_sem"])} for r in rows]
-
-
-R_MAX = 1.0 - 1e-12
-"""|r| is clipped to this before ``atanh`` (a perfect correlation gives a large, finite z)."""
-
-
-def correlation(x, y, x_se, y_se, *, draws: int = MC_DRAWS, seed: int = 0
-                ) -> tuple[float, float]:
-    """Pearson ``r`` of the ``n`` points ``(x, y)`` and the standard error of Fisher's
-    ``z = atanh r``: ``sqrt(1 / (n - 3) + var z)``, r's sampling error for ``n`` points
-    (normal in z) combined with the variance of z over ``draws`` redraws of every point
-    within its Gaussian errors. ``r`` is NaN below 3 points, the error NaN below 4
-    (``1 / (n - 3)`` undefined: undecided)."""
-    x, y = np.asarray(x, float), np.asarray(y, float)
-    if x.size < 3 or np.ptp(x) == 0 or np.ptp(y) == 0:
-        return float("nan"), float("nan")
-    r = float(np.corrcoef(x, y)[0, 1])
-    if x.size <= 3:
-        return r, float("nan")
-    rng = np.random.default_rng(seed)
-    xs = x + rng.standard_normal((draws, x.size)) * np.nan_to_num(np.asarray(x_se, float))
-    ys = y + rng.standard_normal((draws, y.size)) * np.nan_to_num(np.asarray(y_se, float))
-    xc = xs - xs.mean(axis=1, keepdims=True)
-    yc = ys - ys.mean(axis=1, keepdims=True)
-    rs = (xc * yc).sum(axis=1) / np.sqrt((xc**2).sum(axis=1) * (yc**2).sum(axis=1))
-    z_draws = np.arctanh(np.clip(rs, -R_MAX, R_MAX))
-    return r, float(np.sqrt(1.0 / (x.size - 3) + np.nanvar(z_draws, ddof=1)))
-
-
-def _fig5c(ctx: Context, shape: list[dict]) -> dict | None:
-    """Fig. 5c at s_av = 3.85: table, figure and the correlation (None without DP_f)."""
-    dp = dp_excess_table(ctx)
-    sel = sorted((r for r in shape if abs(r["s_av"] - 3.85) < 1e-9), key=lambda r: r["delta"])
-    if dp is None or not sel:
-        return None
-    dp.sort(key=lambda r: r["delta"])
-    dx = np.array([r["delta"] for r in dp])
-    inside = [r for r in sel if dx[0] <= r["delta"] <= dx[-1]]
-    rows = []
-    for r in inside:  # linear interpolation of DP_f and of its error between grid points
-        k = min(max(int(np.searchsorted(dx, r["delta"])), 1), dx.size - 1)
-        u = (r["delta"] - dx[k - 1]) / (dx[k] - dx[k - 1])
-        lo, hi = dp[k - 1], dp[k]
-        rows.append({"delta": r["delta"], "delta_eb": r["delta_eb"], "delta_eb_se": r["se"],
-                     "dp_excess": (1 - u) * lo["dp_excess"] + u * hi["dp_excess"],
-                     "dp_excess_sem": float(np.hypot((1 - u) * lo["dp_excess_sem"],
-                                                     u * hi["dp_excess_sem"]))})
-    ctx.table("fig5c", rows)
-    r, r_se = correlation([q["dp_excess"] for q in rows], [q["delta_eb"] for q in rows],
-                          [q["dp_excess_sem"] for q in rows], [q["delta_eb_se"] for q in rows])
-    title = (f"Fig. 5c: correlation r = {fmt(r)} (SE of atanh r: {fmt(r_se)}) over "
-             f"{len(rows)} Deltas")
-    ctx.figure(fig5c(dp, rows, sel, title=title), "fig5c")
-    return {"r": r, "z_se": r_se, "n": len(rows), "rows": rows}
-
-
 def _plot(ctx, shape, area, classes) -> None:
     p = ctx.params
     title = (f"T1 barriers: N = {p['n_cells']}, {p['edges']} edges per class and point; "
@@ -251,7 +177,7 @@ def _scale(n_cells: int, *rows: dict) -> Scale:
     return Scale(n_cells, min(int(r["n_tissues"]) for r in rows), unit="tissues")
 
 
-def _checks(shape, area, corr, n_cells: int) -> list[Check]:
+def _checks(shape, area, corr: dict | None, n_cells: int) -> list[Check]:
     d_max = max(r["delta"] for r in shape)
     top = [r for r in shape if r["delta"] == d_max]
     s_lo, s_hi = min(r["s_av"] for r in shape), max(r["s_av"] for r in shape)
@@ -300,35 +226,11 @@ def _checks(shape, area, corr, n_cells: int) -> list[Check]:
                      f" vs area (alpha {a_max:g}) {fmt(abs(amid['delta_eb']), amid['se'])}",
                      scale=_scale(n_cells, mid, amid)),
     ]
-    claim = "Fig. 5c: delta E_b(Delta) and DP_f(Delta) - dp_random are positively correlated"
-    if corr is None:
-        out.append(Check(claim, None, "no DP_f table (run shape-mixtures first)"))
-    else:
-        listing = ", ".join(f"{q['delta']:g}: dE_b {fmt(q['delta_eb'], q['delta_eb_se'])}, "
-                            f"DP {fmt(q['dp_excess'], q['dp_excess_sem'])}" for q in corr["rows"])
-        out.append(correlation_check(claim, corr["r"], corr["z_se"], corr["n"], listing))
+    out += [demixing_check(panel, (corr or {}).get(panel.name)) for panel in (SHAPE, AREA)]
     return out
 
 
-def correlation_check(claim: str, r: float, z_se: float, n: int, listing: str) -> Check:
-    """:func:`significance` of Fisher's ``z = atanh r`` with its error from
-    :func:`correlation` (normal in z, no further degrees of freedom); undecided below 4
-    points, and then it names how many points would resolve the present ``r``."""
-    z = float(np.arctanh(np.clip(r, -R_MAX, R_MAX))) if np.isfinite(r) else float("nan")
-    c = significance(claim, z, z_se, f"Pearson r = {fmt(r)} over {n} Deltas, Fisher z = "
-                     f"atanh r (SE sqrt(1/(n - 3) + redraw variance)) ({listing})")
-    if c.holds is not None:
-        return c
-    if not (np.isfinite(z) and np.isfinite(z_se)):
-        return Check(claim, None, c.detail + f"; r's own error needs at least 4 Deltas (now {n})")
-    v = z_se**2 - 1.0 / (n - 3)  # the redraw part, which more Deltas do not shrink
-    need = (z / N_SE) ** 2 - v
-    more = (f"about {int(np.ceil(3 + 1 / need))} Deltas (now {n})" if need > 0 else
-            "smaller error bars on the points first (their redraw spread alone is too large)")
-    return Check(claim, None, c.detail + f"; resolving r = {fmt(r)} needs {more}")
-
-
-STUDY = Study("t1-barriers", "Fig. 5, S8, Table S4",
+STUDY = Study("t1-barriers", "Fig. 5, S6, S9, Table S4",
               "T1 barriers grow with |Delta_s|; stiffer (and large-cell) clusters are harder "
               "to invade, delta E_b > 0, much smaller for area than for shape disparity",
               {"paper": PAPER, "quick": QUICK, "tiny": TINY}, compute, cost)

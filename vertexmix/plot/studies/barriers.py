@@ -1,5 +1,6 @@
-"""Figures of the T1 barrier studies: Fig. 5a, b and S8 (:mod:`vertexmix.studies.t1_barriers`),
-Fig. 5c (its correlation with DP_f) and the four-cell maps of Fig. S6, S7
+"""Figures of the T1 barrier studies: Fig. 5a, b, S6b and S9
+(:mod:`vertexmix.studies.t1_barriers`), Fig. 5c and S6c (their correlation with DP_f,
+:mod:`vertexmix.studies.demixing_correlation`) and the four-cell maps of Fig. S7, S8
 (:mod:`vertexmix.studies.four_cell`). Each draws the rows of the study's CSV tables."""
 
 from __future__ import annotations
@@ -12,7 +13,7 @@ from . import panels
 
 def t1_barriers(shape: list[dict], area: list[dict], classes: list[dict], *,
                 title: str, axes=None) -> Figure:
-    """Fig. 5a, b, S8: the barrier of a minority cell invading against the signed shape
+    """Fig. 5a, b, S6b, S9: the barrier of a minority cell invading against the signed shape
     disparity (``shape`` rows: ``s_av``, ``delta``, ``eb_plus``, ``eb_minus``, ``se_plus``,
     ``se_minus``, ``delta_eb``, ``se``), the differential barrier against Delta, the
     barrier against the area ratio (``area``: ``s0``, ``alpha``, ``eb_small_cluster``,
@@ -62,27 +63,30 @@ def t1_barriers(shape: list[dict], area: list[dict], classes: list[dict], *,
     return fig
 
 
-def fig5c(dp: list[dict], rows: list[dict], sel: list[dict], *, title: str, axes=None) -> Figure:
-    """Fig. 5c: ``DP_f - dp_random`` of the shape mixtures against Delta (``dp``: rows with
-    ``delta``, ``dp_excess``, ``dp_excess_sem``), interpolated to the barrier Deltas
-    (``rows``), and the differential barrier ``delta E_b`` (``sel``: ``delta``,
-    ``delta_eb``, ``se``) on a twin axis."""
-    dx = [q["delta"] for q in dp]
+def barrier_vs_demixing(dp: list[dict], rows: list[dict], sel: list[dict], *, title: str,
+                        key: str = "delta", xlabel: str = "shape disparity Delta (s_av = 3.85)",
+                        mixtures: str = "shape-mixtures", axes=None) -> Figure:
+    """Fig. 5c (``key="delta"``) and S6c (``key="alpha"``): ``DP_f - dp_random`` of the
+    mixtures against the disparity (``dp``: rows with ``key``, ``dp_excess``,
+    ``dp_excess_sem``), interpolated to the barrier grid (``rows``), and the differential
+    barrier ``delta E_b`` (``sel``: ``key``, ``delta_eb``, ``se``) on a twin axis."""
     fig, axes, made = panels(axes, 1, 1, 5.2, 3.8)
     ax = axes[0, 0]
-    ax.errorbar(dx, [q["dp_excess"] for q in dp], yerr=[q["dp_excess_sem"] for q in dp],
-                color="k", marker="o", ms=5, capsize=3, label="DP_f - dp_random (shape mixtures)")
-    ax.errorbar([q["delta"] for q in rows], [q["dp_excess"] for q in rows],
+    ax.errorbar([q[key] for q in dp], [q["dp_excess"] for q in dp],
+                yerr=[q["dp_excess_sem"] for q in dp], color="k", marker="o", ms=5,
+                capsize=3, label=f"DP_f - dp_random ({mixtures})")
+    ax.errorbar([q[key] for q in rows], [q["dp_excess"] for q in rows],
                 yerr=[q["dp_excess_sem"] for q in rows], color="0.5", marker="o", ms=3,
-                ls="none", capsize=2, label="interpolated to the barrier Deltas")
-    ax.set_xlabel("shape disparity Delta (s_av = 3.85)")
+                ls="none", capsize=2, label="interpolated to the barrier grid")
+    ax.set_xlabel(xlabel)
     ax.set_ylabel("DP_f - dp_random")
     ax.axhline(0.0, color="0.6", lw=0.5)
     tw = ax.twinx()
-    tw.errorbar([q["delta"] for q in sel], [q["delta_eb"] for q in sel],
-                yerr=[q["se"] for q in sel], color="maroon", marker="^", ms=5, capsize=3,
-                label="delta E_b")
-    tw.set_ylabel("delta E_b = E_b(+Delta) - E_b(-Delta)", color="maroon")
+    tw.errorbar([q[key] for q in sel], [q["delta_eb"] for q in sel],
+                yerr=np.nan_to_num([q["se"] for q in sel]), color="maroon", marker="^", ms=5,
+                capsize=3, label="delta E_b")
+    sym = "Delta" if key == "delta" else "alpha"
+    tw.set_ylabel(f"delta E_b({sym})", color="maroon")
     h1, l1 = ax.get_legend_handles_labels()
     h2, l2 = tw.get_legend_handles_labels()
     ax.legend(h1 + h2, l1 + l2, fontsize=6, loc="upper left")
@@ -94,16 +98,16 @@ def fig5c(dp: list[dict], rows: list[dict], sel: list[dict], *, title: str, axes
 
 def four_cell(s0, ratio, shape: np.ndarray, area: np.ndarray, cut_shape: dict,
               cut_area: dict, disparity, *, s_star: float, axes=None) -> Figure:
-    """Fig. S6, S7: four-cell barriers over (s0 of the pair, s0 of the ends) (``shape``)
+    """Fig. S7, S8: four-cell barriers over (s0 of the pair, s0 of the ends) (``shape``)
     and over (area ratio, s0) (``area``), with cross-sections at fixed mean s0 against the
     disparity ``disparity`` (``cut_shape``: ``{s0: barriers}``) and the ratio
     (``cut_area``)."""
     fig, axes, made = panels(axes, 2, 2, 4.4, 3.6)
     vmax = max(float(np.nanmax(shape)), float(np.nanmax(area)), 1e-6)
     for ax, vals, x, xl, yl, title in (
-            (axes[0, 0], shape, s0, "s0 of the T1 pair", "s0 of the ends", "shape (Fig. S6)"),
+            (axes[0, 0], shape, s0, "s0 of the T1 pair", "s0 of the ends", "shape (Fig. S7)"),
             (axes[1, 0], area, ratio, "A0_pair / A0_ends", "s0 (all four cells)",
-             "area (Fig. S7)")):
+             "area (Fig. S8)")):
         im = ax.pcolormesh(x, s0, vals, shading="nearest", cmap="coolwarm", vmin=0, vmax=vmax)
         fig.colorbar(im, ax=ax, label="E_b = E(0) - E(l_H)")
         ax.set_xlabel(xl)
