@@ -380,6 +380,25 @@ def test_mixture_checks_hlt_radius_needs_a_droplet_and_bounds_can_fail():
     assert next(h for k, h in by.items() if k.startswith("the HLT droplet's radius")) is False
 
 
+def test_xi_ratio_is_undecided_when_the_hlt_droplet_gives_only_liquid_structure():
+    from vertexmix.studies.shape_mixtures import _checks
+
+    claim = "xi / xi_HLT < 0.2 at every Delta"
+    rows = [_mixture_row(0.1, 0.01, 1.2, xi=1.1), _mixture_row(0.4, 0.03, 1.6, xi=1.2)]
+    liquid = _mixture_row("", 0.8, 4.0, wraps=0.0, xi=1.15)  # a droplet, but xi ~ liquid's
+    for r in rows:
+        r["xi_over_xi_hlt"] = r["xi"] / liquid["xi"]
+    c = next(c for c in _checks(rows, liquid, "Delta", (2.5, 0.2), 0.2, +1, +1, None, 100)
+             if c.claim == claim)
+    assert c.holds is None and "not resolved above the liquid structure" in c.detail
+    droplet = _mixture_row("", 0.8, 7.2, wraps=0.0, xi=4.5)
+    for r in rows:
+        r["xi_over_xi_hlt"] = r["xi"] / droplet["xi"]
+    c = next(c for c in _checks(rows, droplet, "Delta", (2.5, 0.2), 0.2, +1, +1, None, 400)
+             if c.claim == claim)
+    assert c.holds is False  # 0.24 and 0.27 +- 0.02 against the bound 0.2: it can fail
+
+
 def test_components_t_half_never_drops_a_point_silently():
     from vertexmix.studies import components
 

@@ -269,11 +269,23 @@ def _checks(rows, hrow, symbol, r_bound, xi_bound, r_trend, dp_trend, scale,
     reference = (f"xi_HLT = {fmt(hrow['xi'], hrow['xi_sem'])} of the HLT runs" if droplet else
                  f"no HLT droplet here: the paper's xi_HLT = {fmt(*XI_HLT_PAPER)}; this run's "
                  f"wrapping HLT gives {fmt(hrow['xi'], hrow['xi_sem'])}")
-    out.append(every(
-        f"xi / xi_HLT < {xi_bound:g} at every {symbol}",
-        [below(f"{symbol} = {v:g}", r["xi_over_xi_hlt"], r["xi_over_xi_hlt_sem"], xi_bound,
-               0.0, "xi/xi_HLT", scale=scale) for v, r in zip(x, rows, strict=True)],
-        reference))
+    xi_claim = f"xi / xi_HLT < {xi_bound:g} at every {symbol}"
+    floor = xi_floor(rows, hrow, symbol, scale) if droplet else None
+    if floor is not None and floor.holds is not True:
+        # a reference no longer than the liquid structure of a nearly random mixture is
+        # no droplet length: the ratio then compares two liquid structures
+        out.append(Check(xi_claim, None, f"{reference}, not resolved above the liquid "
+                                         f"structure of the least disparate mixture: "
+                                         f"{floor.detail}; the HLT g(r) gives no droplet "
+                                         f"length at N = {n_cells} (the paper's droplets have "
+                                         f"200 cells, N = 400)"))
+    else:
+        out.append(every(
+            xi_claim,
+            [below(f"{symbol} = {v:g}", r["xi_over_xi_hlt"], r["xi_over_xi_hlt_sem"],
+                   xi_bound, 0.0, "xi/xi_HLT", scale=scale)
+             for v, r in zip(x, rows, strict=True)],
+            reference))
     if droplet:
         out.append(against_paper(
             "xi_HLT relative to R_HLT: paper 4.5 +- 1.2 against 7.2 +- 0.2",
@@ -286,6 +298,18 @@ def _checks(rows, hrow, symbol, r_bound, xi_bound, r_trend, dp_trend, scale,
                                                           R_HLT_PAPER[1] / R_HLT_PAPER[0]),
             "xi_HLT / R_HLT", scale=scale))
     return out
+
+
+def xi_floor(rows: list[dict], hrow: dict, symbol: str, scale) -> Check:
+    """Is the HLT droplet's ``xi`` longer than that of the least disparate mixture (the
+    first row: alpha = 1 is a random mixture of identical cells, Delta = 0.01 nearly one)?
+    Only then is xi_HLT a droplet length and ``xi / xi_HLT`` the paper's ratio."""
+    first = rows[0]
+    return significance(
+        "xi_HLT exceeds the liquid structure", hrow["xi"] - first["xi"],
+        combined_se(hrow["xi_sem"], first["xi_sem"]),
+        f"xi_HLT {fmt(hrow['xi'], hrow['xi_sem'])} against xi = "
+        f"{fmt(first['xi'], first['xi_sem'])} at {symbol} = {first[symbol]:g}", scale=scale)
 
 
 def compute(ctx: Context) -> list[Check]:
