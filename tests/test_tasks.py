@@ -124,3 +124,51 @@ def test_documentation_does_not_enter_the_code_digest():
     code = 'A = 1\n"""Doc of A."""\ndef f(x):\n    """Doc."""\n    return x  # note\n'
     assert T.code_text(code) == T.code_text('A = 1\ndef f(x):\n    """Other."""\n    return x\n')
     assert T.code_text(code) != T.code_text('def f(x):\n    return x + 1\n')
+
+
+def test_a_numerical_failure_is_counted_not_fatal_in_an_ensemble(monkeypatch):
+    from vertexmix.base.errors import SimulationError
+    from vertexmix.landscape import minimize as M
+
+    real = M.minimize
+    calls = []
+
+    def flaky(tissue, model, fire=None, **kw):
+        calls.append(1)
+        if len(calls) in fail:  # two vertices meet
+            raise SimulationError("minimize: two vertices met")
+        return real(tissue, model, fire, **kw)
+
+    monkeypatch.setattr(M, "minimize", flaky)
+    model = VertexModel.bidisperse(3.85, 0.12, ka=100.0)
+    # calls per realization: the two annealings' pre-relaxations, then the two minimizations
+    fail = {3}  # the first sorted minimum
+    s = sorted_vs_mixed(model, 16, 2, anneal=Anneal(time=1.0)).summary()
+    assert s["n_failed"] == 1 and s["n_used"] == 1 and s["converged"] == 3
+    assert np.isfinite(s["e_sorted_mean"])
+    calls.clear()
+    fail = {1}  # the first annealing: its realization is lost, the other one stays
+    s = sorted_vs_mixed(model, 16, 2, anneal=Anneal(time=1.0)).summary()
+    assert s["n_failed"] == 2 and s["n_used"] == 1 and np.isfinite(s["dp_sorted_mean"])
+
+
+def test_a_failed_barrier_profile_is_kept_and_counted(monkeypatch):
+    from vertexmix.base.errors import SimulationError
+
+    real = B.shrink_edge
+    calls = []
+
+    def flaky(*a, **kw):
+        calls.append(1)
+        if len(calls) == 2:
+            raise SimulationError("minimize: two vertices met")
+        return real(*a, **kw)
+
+    monkeypatch.setattr(B, "shrink_edge", flaky)
+    model = VertexModel.bidisperse(3.85, 0.2, ka=100.0)
+    s = B.sample_class(model, "00|01", 3, n_cells=40, seed=5, n_steps=4,
+                       anneal=Anneal(time=1.0))
+    assert len(s.profiles) == 3 and s.n_failed == 1 and s.barriers.size == 2
+    bad = s.profiles[1]
+    assert not bad.converged and np.isnan(bad.barrier) and "two vertices met" in bad.failed
+    assert s.as_dict()["n_failed"] == 1

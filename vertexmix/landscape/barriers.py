@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from ..analysis.statistics import mean_sem
-from ..base.errors import ConfigError
+from ..base.errors import ConfigError, SimulationError
 from ..base.optional import require
 from ..base.progress import progress_bar
 from ..base.tasks import TaskStore, ordered_results
@@ -63,10 +63,14 @@ class BarrierProfile:
     edge: tuple[int, int]
     class_name: str = ""
     max_force: float = 0.0
+    failed: str = ""
+    """The :class:`SimulationError` that ended the profile (two vertices met, a cell
+    inverted), or "": a failed profile is not converged and has a NaN barrier."""
 
     def as_dict(self) -> dict:
         return {"edge": list(self.edge), "class": self.class_name, "barrier": self.barrier,
                 "e0": self.e0, "converged": self.converged, "max_force": self.max_force,
+                "failed": self.failed,
                 "profile": {"length": self.lengths.tolist(),
                             "energy_minus_e0": (self.energies - self.e0).tolist()}}
 
@@ -161,6 +165,13 @@ class ClassSample:
     """The smallest annealing step used (:mod:`vertexmix.landscape.anneal`: halved after an
     inverted cell)."""
     tissues: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    failed_tissues: list = field(default_factory=list)
+    """The messages of the tissues whose relaxation failed numerically (no profiles)."""
+
+    @property
+    def n_failed(self) -> int:
+        """Profiles that failed numerically (counted in ``n_unconverged`` too)."""
+        return sum(bool(p.failed) for p in self.profiles)
 
     @property
     def mean(self) -> float:
@@ -195,32 +206,51 @@ class ClassSample:
         d = {"class": self.class_name, "n_edges": len(self.profiles),
              "n_converged": int(self.barriers.size), "n_unconverged": self.n_unconverged,
              "converged_fraction": self.converged_fraction, "mean": self.mean, "se": self.se,
-             "se_edges": self.se_edges,
+             "se_edges": self.se_edges, "n_failed": self.n_failed,
+             "n_failed_tissues": len(self.failed_tissues),
              "n_tissues": self.n_tissues, "anneal_dt_used": self.anneal_dt_used}
         if profiles:
             d["profiles"] = [p.as_dict()["profile"] for p in self.profiles]
         return d
 
 
-def _tissue_barriers(args) -> tuple[list, int]:
+def _tissue_barriers(args) -> tuple[list, float, str]:
     """Anneal and relax tissue ``t`` (or a random one from ``seeds``) and shrink, in a
     seeded random order, every edge of class ``k`` it has, up to ``cap``:
-    ``(profiles, annealing step used)``."""
+    ``(profiles, annealing step used, failure)``. A profile that fails numerically is kept
+    as failed (:attr:`BarrierProfile.failed`); a relaxation that fails gives no profiles
+    and its message as ``failure``."""
     model, name, k, t, seeds, n_cells, cap, n_steps, fire, anneal = args
     from ..engine.build import assign_types, random_tissue
 
     s1, s2, s3 = seeds
     if t is None:
         t = assign_types(random_tissue(n_cells, seed=s1), "random", seed=s2)
-    r, a = relax(t, model, fire, anneal, seed=s1 ^ s3)
+    try:
+        r, a = relax(t, model, fire, anneal, seed=s1 ^ s3)
+    except SimulationError as exc:
+        return [], float("nan"), str(exc)
     table = edge_table(r.tissue)
     idx = np.flatnonzero(table.classes == k)
     np.random.default_rng(s3).shuffle(idx)
-    profiles = [shrink_edge(r.tissue, model, tuple(table.vertices[e]), n_steps=n_steps,
-                            fire=fire, e0=r.energy, class_name=name) for e in idx[:cap]]
-    for p in profiles:
+    profiles = []
+    for e in idx[:cap]:
+        edge = tuple(int(v) for v in table.vertices[e])
+        try:
+            p = shrink_edge(r.tissue, model, edge, n_steps=n_steps, fire=fire, e0=r.energy,
+                            class_name=name)
+        except SimulationError as exc:
+            nan = np.full(n_steps + 1, np.nan)
+            p = BarrierProfile(nan, nan, r.energy, float("nan"), False, edge, name,
+                               float("nan"), str(exc))
         p.converged = p.converged and r.converged
-    return profiles, a.dt
+        profiles.append(p)
+    return profiles, a.dt, ""
+
+
+MAX_FAILED_TISSUES = 10
+"""A class sample ends with a :class:`SimulationError` when this many tissues in a row
+fail numerically in their relaxation before any profile is done."""
 
 
 def sample_class(model: VertexModel, name: str, n_edges: int = DEFAULT_EDGES, *, n_cells: int = 80,
@@ -269,7 +299,14 @@ def sample_class(model: VertexModel, name: str, n_edges: int = DEFAULT_EDGES, *,
     # tissue's task (and its stored result) does not depend on what came before it
     tasks = (task(m, min(n_edges, cap)) for m in range(limit))
     results = ordered_results(_tissue_barriers, tasks, workers=workers, store=store)
-    for done, dt in results:
+    failures: list[str] = []
+    for done, dt, failure in results:
+        if failure:
+            failures.append(failure)
+            n_t += 1
+            if not profiles and len(failures) >= min(MAX_FAILED_TISSUES, limit):
+                break
+            continue
         dts.append(dt)
         done = done[: n_edges - len(profiles)]
         profiles += done
@@ -280,13 +317,17 @@ def sample_class(model: VertexModel, name: str, n_edges: int = DEFAULT_EDGES, *,
             break
     results.close()
     bar.close()
+    if not profiles and failures and len(failures) == n_t:
+        raise SimulationError(f"class {name}: the relaxation failed in every one of {n_t} "
+                              f"tissue(s) tried: {failures[0]}")
     if not profiles:
         where = "the tissue" if tissue is not None else f"{n_t} random tissues"
         raise ConfigError(f"class: no edge of class {name!r} in {where}")
     ok = np.array([p.converged for p in profiles], dtype=bool)
     barriers = np.array([p.barrier for p in profiles])[ok]
-    return ClassSample(name, barriers, profiles, n_t, int((~ok).sum()), float(min(dts)),
-                       np.asarray(origin, dtype=np.int64)[ok])
+    return ClassSample(name, barriers, profiles, n_t, int((~ok).sum()),
+                       float(min(dts)) if dts else float("nan"),
+                       np.asarray(origin, dtype=np.int64)[ok], failures)
 
 
 def differential_barrier(s_av: float, delta: float, *, role: str = "end",

@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from ..analysis.statistics import mean_sem
+from ..base.errors import SimulationError
 from ..base.tasks import TaskStore, ordered_results
 from ..engine.fire import FIRE
 from ..engine.model import VertexModel
@@ -51,6 +52,10 @@ class SortedMixed:
     anneal_dt: np.ndarray
     anneal: Anneal = TABLE_ANNEAL
     n_stalled: int = 0
+    n_failed: int = 0
+    """Minimizations that failed numerically (a :class:`SimulationError`: two vertices met,
+    a cell inverted; both of a realization whose annealing failed); they count as not
+    converged, with NaN energies."""
 
     @property
     def used(self) -> np.ndarray:
@@ -68,12 +73,13 @@ class SortedMixed:
         out = {"n_cells": self.n_cells, "realizations": int(u.size), "n_used": n,
                "converged": int(self.ok_sorted.sum() + self.ok_mixed.sum()),
                "minimizations": 2 * int(u.size), "n_stalled": int(self.n_stalled),
+               "n_failed": int(self.n_failed),
                "converged_fraction": float((self.ok_sorted.sum() + self.ok_mixed.sum())
                                            / max(1, 2 * u.size)),
                **self.anneal.as_dict(self.model),
-               "anneal_sorted_mean": float(self.anneal_sorted.mean()),
-               "anneal_dt_used": float(self.anneal_dt.min()),
-               "dp_sorted_mean": float(self.dp_sorted.mean())}
+               "anneal_sorted_mean": _nan_mean(self.anneal_sorted),
+               "anneal_dt_used": float(np.nanmin(self.anneal_dt, initial=np.inf)),
+               "dp_sorted_mean": _nan_mean(self.dp_sorted)}
         nan = float("nan")
         if n == 0:
             return {**out, "ratio_of_means": nan, "ratio_of_means_se": nan,
@@ -112,19 +118,41 @@ def anneal_sorted_and_mixed(tissue, model, params: Anneal, *, types_seed: int,
     return a_s, a_m
 
 
+def _nan_mean(x: np.ndarray) -> float:
+    """Mean over the realizations whose annealing did not fail (NaN if none)."""
+    ok = np.isfinite(x)
+    return float(x[ok].mean()) if ok.any() else float("nan")
+
+
+def _minimum(tissue, model: VertexModel, fire: FIRE) -> tuple[float, bool, bool, bool]:
+    """``(energy, converged, stalled, failed)`` of the FIRE minimum of ``tissue``; a
+    :class:`SimulationError` (two vertices met, a cell inverted) is a failed minimization
+    (NaN energy, not converged), so that one numerical failure does not end an ensemble."""
+    from .minimize import minimize
+
+    try:
+        r = minimize(tissue, model, fire)
+    except SimulationError:
+        return float("nan"), False, False, True
+    return r.energy, r.converged, r.stalled, False
+
+
 def _one(args) -> tuple:
     model, n_cells, seed, fire, params = args
     from ..engine.build import random_tissue
-    from .minimize import minimize
 
     s_tissue, s_types, s_noise = np.random.SeedSequence(seed).generate_state(3)
     t = random_tissue(n_cells, seed=int(s_tissue))
-    a_s, a_m = anneal_sorted_and_mixed(t, model, params, types_seed=int(s_types),
-                                       noise_seed=int(s_noise))
-    rs = minimize(a_s.tissue, model, fire)
-    rm = minimize(a_m.tissue, model, fire)
-    return (rs.energy, rm.energy, rs.converged, rm.converged, a_s.dp_after, a_s.time,
-            min(a_s.dt, a_m.dt), int(rs.stalled) + int(rm.stalled))
+    try:
+        a_s, a_m = anneal_sorted_and_mixed(t, model, params, types_seed=int(s_types),
+                                           noise_seed=int(s_noise))
+    except SimulationError:  # the annealing failed: both minimizations count as failed
+        nan = float("nan")
+        return nan, nan, False, False, nan, nan, nan, 0, 2
+    es, oks, sts, fs = _minimum(a_s.tissue, model, fire)
+    em, okm, stm, fm = _minimum(a_m.tissue, model, fire)
+    return (es, em, oks, okm, a_s.dp_after, a_s.time, min(a_s.dt, a_m.dt),
+            int(sts) + int(stm), int(fs) + int(fm))
 
 
 def sorted_vs_mixed(model: VertexModel, n_cells: int = 400, n_realizations: int = 250, *,
@@ -141,9 +169,10 @@ def sorted_vs_mixed(model: VertexModel, n_cells: int = 400, n_realizations: int 
     tasks = [(model, int(n_cells), [int(seed), k], fire, anneal)
              for k in range(int(n_realizations))]
     out = list(ordered_results(_one, tasks, workers=workers, store=store))
-    es, em, oks, okm, dps, ts, dts, stalls = (np.array(x) for x in zip(*out, strict=True))
+    es, em, oks, okm, dps, ts, dts, stalls, failed = (np.array(x)
+                                                      for x in zip(*out, strict=True))
     return SortedMixed(model, int(n_cells), es, em, oks.astype(bool), okm.astype(bool), dps,
-                       ts, dts, anneal, int(stalls.sum()))
+                       ts, dts, anneal, int(stalls.sum()), int(failed.sum()))
 
 
 def ratio_vs_delta(deltas, *, s_av: float = 3.85, ka: float = 100.0, n_cells: int = 400,

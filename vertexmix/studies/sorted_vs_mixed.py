@@ -101,9 +101,12 @@ def _checks(rows: list[dict], key: str, label: str) -> list[Check]:
                f"{ROUNDING:g} per cell (rounding noise): {label} = {', '.join(left)}"
                if left else "")
     tols = sorted({fmt(r["tol_applied"]) for r in rows if "tol_applied" in r})
+    stalls = sum(int(r.get("n_stalled", 0)) for r in rows)
+    failed = sum(int(r.get("n_failed", 0)) for r in rows)
     common = (f"{conv[0]} of {conv[1]} minimizations converged (max |F| < tol_applied "
-              f"{', '.join(tols) or '?'}, or the energy stall criterion: stalls are not "
-              f"recorded per tiling); sorted DP after annealing {fmt(last['dp_sorted_mean'])}")
+              f"{', '.join(tols) or '?'}, or the energy stall criterion: {stalls} of them), "
+              f"{failed} failed numerically (two vertices met or a cell inverted) and are "
+              f"left out; sorted DP after annealing {fmt(last['dp_sorted_mean'])}")
     return [
         every(f"E_s > E_m at the largest {label} (N = {n_max})", [
             significance("<E_s>/<E_m> - 1", last["ratio_of_means"] - 1.0,

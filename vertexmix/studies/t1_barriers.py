@@ -104,6 +104,7 @@ def compute(ctx: Context) -> list[Check]:
             classes.append({"mixture": label, "class": name, "mean": c.mean, "se": c.se,
                             "n_edges": len(c.profiles), "n_converged": int(c.barriers.size),
                             "n_tissues": _tissues(c), "tol_applied": tol,
+                            "n_failed": _failed(c),
                             "n_stalled": stalled(c, tol),
                             **TABLE_ANNEAL.as_dict(m), "anneal_dt_used": c.anneal_dt_used})
     ctx.table("shape_barriers", shape)
@@ -115,12 +116,15 @@ def compute(ctx: Context) -> list[Check]:
     n_ok = sum(r["n_converged"] for r in shape + area + classes)
     n_all = sum(r.get("n_profiles", r.get("n_edges", 0)) for r in shape + area + classes)
     n_st = sum(r["n_stalled"] for r in shape + area + classes)
+    n_fail = sum(r.get("n_failed", 0) for r in shape + area + classes)
     tols = sorted({fmt(r["tol_applied"]) for r in shape + area + classes})
     ctx.notes.append(f"{n_ok} of {n_all} barrier profiles converged "
                      f"({100 * n_ok / max(1, n_all):.1f}%; max |F| < tol_applied "
                      f"({', '.join(tols)}: 1e-13 or its rounding floor), or the energy stall "
                      f"criterion: {n_st} of them stalled at the barrier point, column "
-                     "n_stalled); the others are left out of the means")
+                     f"n_stalled); the others are left out of the means, {n_fail} of them "
+                     "(profiles, or tissues whose relaxation failed) numerical failures: two "
+                     "vertices met or a cell inverted (column n_failed)")
     ctx.notes.append(f"Table S4's 'Ensembles 250' read as 250 edges per class and point "
                      f"(here {p['edges']}, at most {p.get('per_tissue') or 'all'} per tissue); "
                      "errors are over tissues (column n_tissues), so are the resolving scales")
@@ -137,6 +141,12 @@ def stalled_profile(profile, tol: float) -> bool:
 def stalled(sample, tol: float) -> int:
     """How many profiles of ``sample`` (a ClassSample) stalled (:func:`stalled_profile`)."""
     return sum(stalled_profile(p, tol) for p in sample.profiles)
+
+
+def _failed(sample) -> int:
+    """Numerical failures of ``sample`` (a ClassSample): failed profiles and tissues whose
+    relaxation failed."""
+    return sample.n_failed + len(sample.failed_tissues)
 
 
 def _tissues(sample) -> int:
@@ -160,7 +170,7 @@ def _asymmetry(model, hard: str, easy: str, keys: tuple[str, str], n_edges: int,
             f"se_{keys[1]}": e.se, "delta_eb": h.mean - e.mean,
             "se": float(np.hypot(h.se, e.se)), "n_tissues": min(_tissues(h), _tissues(e)),
             "n_converged": int(h.barriers.size + e.barriers.size),
-            "n_profiles": len(h.profiles) + len(e.profiles),
+            "n_profiles": len(h.profiles) + len(e.profiles), "n_failed": _failed(h) + _failed(e),
             "anneal_dt_used": min(h.anneal_dt_used, e.anneal_dt_used)}
 
 
