@@ -172,3 +172,20 @@ def test_a_failed_barrier_profile_is_kept_and_counted(monkeypatch):
     bad = s.profiles[1]
     assert not bad.converged and np.isnan(bad.barrier) and "two vertices met" in bad.failed
     assert s.as_dict()["n_failed"] == 1
+
+
+def test_tasks_on_a_dask_cluster_equal_local_ones(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    tasks = [3, 1, 4, 1, 5, 9]
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster:
+        got = list(T.ordered_results(math.factorial, tasks, store=tmp_path,
+                                     scheduler=cluster.scheduler_address))
+        model = VertexModel.bidisperse(3.85, 0.12, ka=100.0)
+        remote = sorted_vs_mixed(model, 16, 2, anneal=Anneal(time=1.0),
+                                 scheduler=cluster.scheduler_address)
+    assert got == [math.factorial(n) for n in tasks]
+    assert len(list(tmp_path.glob("*.pkl"))) == 5  # the repeated task once
+    local = sorted_vs_mixed(model, 16, 2, anneal=Anneal(time=1.0))
+    assert np.array_equal(remote.e_sorted, local.e_sorted)
+    assert np.array_equal(remote.e_mixed, local.e_mixed)

@@ -35,6 +35,7 @@ from pathlib import Path
 from typing import Any
 
 from .atomic import atomic_path
+from .optional import require
 
 CODE_PACKAGES = ("base", "engine", "voronoi", "analysis", "landscape")
 """The sub-packages of vertexmix whose source enters every digest (what a landscape task
@@ -110,12 +111,23 @@ class TaskStore:
 
 
 def ordered_results(fn: Callable, tasks: Iterable, *, workers: int = 1,
-                    store: TaskStore | str | Path | None = None) -> Iterator:
+                    store: TaskStore | str | Path | None = None,
+                    scheduler: str | None = None) -> Iterator:
     """``fn(task)`` for each of ``tasks``, in order (module doc). ``fn`` must be a
-    module-level function (pickled to the workers); ``tasks`` may be a lazy iterable."""
+    module-level function (pickled to the workers); ``tasks`` may be a lazy iterable.
+    ``scheduler``: the address of a Dask scheduler (``tcp://host:8786``, needs
+    ``pip install "vertexmix[cluster]"``) whose workers compute the tasks, as many at a time
+    as the cluster has threads (at least ``workers``); results are stored here."""
     if store is not None and not isinstance(store, TaskStore):
         store = TaskStore(store)
     tasks = iter(tasks)
+    if scheduler is not None:
+        distributed = require("distributed", extra="cluster")
+        with distributed.Client(scheduler, timeout="30s") as client:
+            window = max(int(workers), sum(client.nthreads().values()))
+            yield from _pipeline(lambda t: client.submit(fn, t, pure=False), fn, tasks,
+                                 window, store)
+        return
     if workers <= 1:
         for task in tasks:
             yield _get(fn, task, store)
@@ -124,28 +136,34 @@ def ordered_results(fn: Callable, tasks: Iterable, *, workers: int = 1,
     from concurrent.futures import ProcessPoolExecutor
 
     with ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn")) as pool:
-        pending: deque = deque()  # (task, cached value or future)
-        try:
-            while True:
-                while sum(p[2] for p in pending) < workers:
-                    task = next(tasks, _END)
-                    if task is _END:
-                        break
-                    hit, value = (False, None) if store is None else store.load(fn, task)
-                    pending.append((task, value, False) if hit
-                                   else (task, pool.submit(fn, task), True))
-                if not pending:
-                    return
-                task, value, computed = pending.popleft()
-                if computed:
-                    value = value.result()
-                    if store is not None:
-                        store.save(fn, task, value)
-                yield value
-        finally:
-            for _, fut, computed in pending:
-                if computed:
-                    fut.cancel()
+        yield from _pipeline(lambda t: pool.submit(fn, t), fn, tasks, workers, store)
+
+
+def _pipeline(submit: Callable, fn: Callable, tasks: Iterator, window: int,
+              store: TaskStore | None) -> Iterator:
+    """Results in order, with ``window`` tasks in flight (``submit(task)`` gives a future);
+    stored ones are read, not submitted. Futures still pending at the end are cancelled."""
+    pending: deque = deque()  # (task, stored value or future, whether it is a future)
+    try:
+        while True:
+            while sum(p[2] for p in pending) < window:
+                task = next(tasks, _END)
+                if task is _END:
+                    break
+                hit, value = (False, None) if store is None else store.load(fn, task)
+                pending.append((task, value, False) if hit else (task, submit(task), True))
+            if not pending:
+                return
+            task, value, computed = pending.popleft()
+            if computed:
+                value = value.result()
+                if store is not None:
+                    store.save(fn, task, value)
+            yield value
+    finally:
+        for _, fut, computed in pending:
+            if computed:
+                fut.cancel()
 
 
 _END = object()

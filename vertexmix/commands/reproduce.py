@@ -26,9 +26,11 @@ def register(sub) -> None:
                         "tables S1-S4; tiny: seconds (tests)")
     p.add_argument("--out", metavar="DIR", help="output folder (required to run a study)")
     p.add_argument("--workers", type=int, metavar="N",
-                   help="local worker processes for the sweeps (default: the number of cores)")
+                   help="local worker processes for the sweeps and the landscape ensembles "
+                        "(default: the number of cores)")
     p.add_argument("--scheduler", metavar="ADDRESS",
-                   help="Dask scheduler address for the sweeps, e.g. tcp://10.0.0.5:8786")
+                   help="Dask scheduler address for the sweeps and the landscape ensembles "
+                        "(sorted-vs-mixed, t1-barriers), e.g. tcp://10.0.0.5:8786")
     p.add_argument("--backend", choices=("cpu", "gpu"), default="cpu",
                    help="cpu: the sweeps' runs in worker processes (default); gpu: in "
                         "batches on the GPU (needs numba-cuda)")

@@ -258,7 +258,8 @@ def sample_class(model: VertexModel, name: str, n_edges: int = DEFAULT_EDGES, *,
                  n_steps: int = DEFAULT_STEPS, fire: FIRE = BARRIER_FIRE,
                  anneal: Anneal = TABLE_ANNEAL, per_tissue: int | None = None,
                  workers: int = 1, progress: bool = False,
-                 store: TaskStore | str | Path | None = None) -> ClassSample:
+                 store: TaskStore | str | Path | None = None,
+                 scheduler: str | None = None) -> ClassSample:
     """Barriers of ``n_edges`` random edges of class ``name``.
 
     With ``tissue`` given, edges come from that one tissue (annealed and relaxed first; at
@@ -273,7 +274,7 @@ def sample_class(model: VertexModel, name: str, n_edges: int = DEFAULT_EDGES, *,
     ``store`` folder each tissue's profiles are kept as they finish and not computed again
     (:mod:`vertexmix.base.tasks`): a killed sample resumes, and a larger one with the
     same ``per_tissue`` extends it (a tissue's task asks for ``min(n_edges, per_tissue)``
-    edges).
+    edges). With a Dask ``scheduler`` address its workers compute the tissues.
     ``progress`` shows the edges done on a bar on stderr (:mod:`vertexmix.base.progress`).
     """
     k = class_index(name)
@@ -298,7 +299,8 @@ def sample_class(model: VertexModel, name: str, n_edges: int = DEFAULT_EDGES, *,
     # every tissue is asked for min(n_edges, cap) edges and the last one is cut, so that a
     # tissue's task (and its stored result) does not depend on what came before it
     tasks = (task(m, min(n_edges, cap)) for m in range(limit))
-    results = ordered_results(_tissue_barriers, tasks, workers=workers, store=store)
+    results = ordered_results(_tissue_barriers, tasks, workers=workers, store=store,
+                              scheduler=scheduler)
     failures: list[str] = []
     for done, dt, failure in results:
         if failure:

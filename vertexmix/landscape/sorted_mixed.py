@@ -157,18 +157,19 @@ def _one(args) -> tuple:
 
 def sorted_vs_mixed(model: VertexModel, n_cells: int = 400, n_realizations: int = 250, *,
                     seed: int = 0, fire: FIRE = LANDSCAPE_FIRE, anneal: Anneal = TABLE_ANNEAL,
-                    workers: int = 1, store: TaskStore | str | Path | None = None
-                    ) -> SortedMixed:
+                    workers: int = 1, store: TaskStore | str | Path | None = None,
+                    scheduler: str | None = None) -> SortedMixed:
     """Anneal and minimize ``n_realizations`` tessellations sorted and mixed (module doc).
 
     Realization ``k`` uses seed ``(seed, k)``, so results do not depend on ``workers``
     (processes started with ``spawn``; numba threads do not survive ``fork``). With a
     ``store`` folder every realization is kept as it finishes and not computed again
-    (:mod:`vertexmix.base.tasks`): a killed run resumes, a larger one extends it.
+    (:mod:`vertexmix.base.tasks`): a killed run resumes, a larger one extends it. With a
+    Dask ``scheduler`` address its workers compute the realizations.
     """
     tasks = [(model, int(n_cells), [int(seed), k], fire, anneal)
              for k in range(int(n_realizations))]
-    out = list(ordered_results(_one, tasks, workers=workers, store=store))
+    out = list(ordered_results(_one, tasks, workers=workers, store=store, scheduler=scheduler))
     es, em, oks, okm, dps, ts, dts, stalls, failed = (np.array(x)
                                                       for x in zip(*out, strict=True))
     return SortedMixed(model, int(n_cells), es, em, oks.astype(bool), okm.astype(bool), dps,

@@ -22,6 +22,7 @@ own length; axes and verdicts use ``t / tau_s^0``.
 
 from __future__ import annotations
 
+import os
 import time
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
@@ -92,6 +93,12 @@ class Context:
     @property
     def out(self) -> Path:
         return self.root / self.study.name
+
+    @property
+    def n_workers(self) -> int:
+        """Local worker processes of the study's own tasks (the landscape ensembles):
+        ``workers``, by default the number of cores, as for the sweeps."""
+        return max(1, self.workers or os.cpu_count() or 1)
 
     @property
     def tasks(self) -> Path:

@@ -58,16 +58,18 @@ def compute(ctx: Context) -> list[Check]:
 
     p = ctx.params
     fire = landscape.LANDSCAPE_FIRE.replace(max_steps=int(p["max_fire_steps"]))
-    workers = max(1, ctx.workers or 1)
+    workers = ctx.n_workers
     rows: dict[str, list] = {"delta": [], "alpha": []}
     for n in p["n_cells"]:
         k = p["realizations"][str(n)]
         rows["delta"] += landscape.ratio_vs_delta(p["delta"], s_av=p["s_av"], ka=p["ka_delta"],
                                                   n_cells=n, n_realizations=k, fire=fire,
-                                                  workers=workers, store=ctx.tasks)
+                                                  workers=workers, store=ctx.tasks,
+                                                  scheduler=ctx.scheduler)
         rows["alpha"] += landscape.ratio_vs_alpha(p["alpha"], s0=p["s_av"], ka=p["ka_alpha"],
                                                   n_cells=n, n_realizations=k, fire=fire,
-                                                  workers=workers, store=ctx.tasks)
+                                                  workers=workers, store=ctx.tasks,
+                                                  scheduler=ctx.scheduler)
     models = {"delta": lambda r: VertexModel.bidisperse(p["s_av"], r["delta"], ka=p["ka_delta"]),
               "alpha": lambda r: VertexModel.bidisperse(p["s_av"], 0.0, r["alpha"],
                                                         ka=p["ka_alpha"])}

@@ -70,8 +70,9 @@ def compute(ctx: Context) -> list[Check]:
     from ..landscape.edges import CLASS_NAMES
 
     p = ctx.params
-    kw = {"n_cells": p["n_cells"], "workers": max(1, ctx.workers or 1),
-          "per_tissue": p.get("per_tissue"), "progress": ctx.progress, "store": ctx.tasks}
+    kw = {"n_cells": p["n_cells"], "workers": ctx.n_workers,
+          "per_tissue": p.get("per_tissue"), "progress": ctx.progress, "store": ctx.tasks,
+          "scheduler": ctx.scheduler}
     shape = []
     for s in p["s_av"]:
         for d in p["delta"]:
