@@ -266,3 +266,32 @@ def test_bad_frame_selections_are_refused(spec):
 
     with pytest.raises(ConfigError, match="^frames: "):
         frame_indices(5, spec)
+
+
+def test_self_propelled_cells_export_their_polarity(tmp_path):
+    path = tmp_path / "active.h5"
+    tissue = vm.assign_types(vm.random_tissue(25, seed=2), "random", seed=2)
+    sim = vm.Simulation(tissue, vm.VertexModel.bidisperse(3.85, 0.2),
+                        vm.ActiveBrownian(dt=0.01, v0=(0.1, 0.3), dr=(1.0, 2.0)), seed=2)
+    writer = TrajectoryWriter(path, 100, sim)
+    sim.operations.append(writer)
+    sim.run(400)
+    writer.close()
+    with Trajectory(path) as tr:
+        theta = tr.polarity(len(tr) - 1)
+    export(path, tmp_path / "csv", "csv")
+    import csv
+
+    with open(next((tmp_path / "csv").glob("cells*.csv"))) as fh:
+        last = [r for r in csv.DictReader(fh) if int(r["frame"]) == 4]
+    got = np.array([float(r["polarity"]) for r in last])
+    assert np.all((-np.pi <= got) & (got < np.pi))
+    np.testing.assert_allclose(np.cos(got), np.cos(theta), atol=1e-9)
+    np.testing.assert_allclose([float(r["polarity_y"]) for r in last], np.sin(theta),
+                               atol=1e-9)
+    gsd = pytest.importorskip("gsd.hoomd")
+    export(path, tmp_path / "gsd", "gsd")
+    with gsd.open(str(tmp_path / "gsd" / "trajectory.gsd"), "r") as f:
+        q = f[-1].particles.orientation[:25]
+    np.testing.assert_allclose(2 * np.arctan2(q[:, 3], q[:, 0]) % (2 * np.pi),
+                               theta % (2 * np.pi), atol=1e-5)

@@ -6,7 +6,10 @@ Per cell ``c`` (arrays of length Nc, in vertexmix's cell order):
   ``shape_index`` q_c = P_c / sqrt(A_c), ``x``, ``y`` (area-weighted centroid, in the box);
 * ``pressure`` Pi_c = -2 Ka (A_c - A0_c) (energy per area,
   :func:`vertexmix.landscape.tension.cell_pressures`);
-* ``local_dp`` DP_c = 2 (N_s/N_t - 1/2) (paper eq. 3 before the average).
+* ``local_dp`` DP_c = 2 (N_s/N_t - 1/2) (paper eq. 3 before the average);
+* for self-propelled cells (a trajectory with polarity frames): ``polarity``, the angle
+  theta_c of the propulsion direction wrapped to [-pi, pi) (radians), and its unit vector
+  ``polarity_x`` = cos theta_c, ``polarity_y`` = sin theta_c.
 
 Per unique edge ``e`` (Ne): its vertices ``v0 < v1``, the cells on either side
 ``cell_a < cell_b``, ``length``, the line tension ``tension`` T_e (energy per length,
@@ -71,9 +74,10 @@ class FrameData:
 
 
 def frame_data(tissue: Tissue, model: VertexModel, *, index: int = 0, step: int = 0,
-               time: float = 0.0, energy: float = float("nan"), t1_count: int = 0
-               ) -> FrameData:
-    """Cells, edges and polygons of ``tissue`` under ``model`` (module doc)."""
+               time: float = 0.0, energy: float = float("nan"), t1_count: int = 0,
+               polarity: np.ndarray | None = None) -> FrameData:
+    """Cells, edges and polygons of ``tissue`` under ``model`` (module doc); ``polarity``:
+    the cells' polarity angles (radians, any winding), for self-propelled cells."""
     areas, perims = cell_areas_perimeters(tissue)
     centres = cell_centroids(tissue)
     types = tissue.cell_types
@@ -89,6 +93,14 @@ def frame_data(tissue: Tissue, model: VertexModel, *, index: int = 0, step: int 
         "x": centres[:, 0],
         "y": centres[:, 1],
     }
+    if polarity is not None:
+        theta = np.asarray(polarity, dtype=np.float64)
+        if theta.shape != (tissue.n_cells,):
+            raise ConfigError(f"polarity: expected {tissue.n_cells} angles, one per cell, "
+                              f"got shape {theta.shape}")
+        cells["polarity"] = (theta + np.pi) % (2 * np.pi) - np.pi
+        cells["polarity_x"] = np.cos(theta)
+        cells["polarity_y"] = np.sin(theta)
     et = edge_tensions(tissue, model)
     pos, box = tissue.positions, tissue.box
     a = pos[et.vertices[:, 0]]
@@ -169,4 +181,5 @@ def iter_frames(traj: Trajectory, frames: str | None = None, *,
     for i in track(chosen, enabled=progress, desc="export", unit="frame"):
         yield frame_data(traj.tissue(i), traj.model, index=i, step=int(steps[i]),
                          time=float(times[i]), energy=float(energies[i]),
-                         t1_count=int(t1s[i]))
+                         t1_count=int(t1s[i]),
+                         polarity=traj.polarity(i) if traj.has_polarity else None)

@@ -14,7 +14,10 @@ particle *type*, so it cannot hold a polygon per cell; the polygons are these bo
 instead. Per-particle and per-bond quantities go to the ``log`` chunks, which OVITO
 loads as particle and bond properties: ``log/particles/{area, perimeter, shape_index,
 pressure, local_dp}`` (NaN on vertex particles) and ``log/bonds/{tension, length}``;
-per frame ``log/vertexmix/{time, energy, t1_count}``.
+per frame ``log/vertexmix/{time, energy, t1_count}``. Self-propelled cells also have
+``log/particles/polarity`` (the angle, radians) and their polarity as the cell particles'
+``orientation``, the quaternion ``(cos theta/2, 0, 0, sin theta/2)`` of a rotation by theta
+about z, which OVITO shows as the particles' direction (vertices: the identity).
 
 The box is 2D (``Lz = 0``, ``dimensions = 2``). GSD boxes are centred on the origin, so
 positions are shifted by ``-L/2``: vertexmix's ``[0, Lx) x [0, Ly)`` becomes
@@ -68,8 +71,15 @@ def gsd_frame(fd: FrameData) -> gsd.hoomd.Frame:
     kind = np.where(e["heterotypic"] == 1, 2, c["type"][np.maximum(e["cell_a"], 0)])
     b.typeid = kind.astype(np.uint32)
     b.group = (np.column_stack([e["v0"], e["v1"]]) + nc).astype(np.uint32)
+    if "polarity" in c:  # a rotation by theta about z: q = (cos theta/2, 0, 0, sin theta/2)
+        q = np.zeros((nc + nv, 4))
+        q[:, 0] = 1.0
+        q[:nc, 0] = np.cos(c["polarity"] / 2)
+        q[:nc, 3] = np.sin(c["polarity"] / 2)
+        p.orientation = q.astype(np.float32)
     pad = np.full(nv, np.nan)
-    frame.log = {f"particles/{k}": np.concatenate([c[k], pad]) for k in CELL_LOGS}
+    frame.log = {f"particles/{k}": np.concatenate([c[k], pad]) for k in CELL_LOGS + (
+        ("polarity",) if "polarity" in c else ())}
     frame.log.update({"bonds/tension": e["tension"], "bonds/length": e["length"],
                       "vertexmix/time": np.array([fd.time]),
                       "vertexmix/energy": np.array([fd.energy]),
