@@ -176,3 +176,24 @@ def test_analysis_exports_transport_and_trajectory_analysis():
     for name in ("summarize", "ensemble_curves"):
         assert getattr(analysis, name) is getattr(ensemble, name)
     assert all(hasattr(analysis, name) for name in analysis.__all__)
+
+
+def test_voronoi_tissues_are_analysed_at_their_centres():
+    from vertexmix.voronoi import VoronoiTissue
+
+    rng = np.random.default_rng(4)
+    spv = VoronoiTissue.from_points(rng.random((49, 2)) * 7.0, (7.0, 7.0),
+                                    cell_types=rng.integers(0, 2, 49))
+    pairs = spv.neighbor_pairs()
+    d = Demixing().compute(spv)
+    assert d.dp == pytest.approx(demixing_parameter(spv.cell_types, pairs))
+    c = Clusters().compute(spv)
+    ref = find_clusters(spv.cell_types, pairs, spv.points, spv.box)
+    np.testing.assert_array_equal(c.labels, ref.labels)
+    np.testing.assert_allclose(c.radius, ref.radius, equal_nan=True)
+    g = PairCorrelation(r_max=3.0).compute(spv)
+    ref = pair_correlation(spv.points, spv.cell_types, 3.0, g.n_bins, box=spv.box)
+    np.testing.assert_allclose(g.g["all"], ref.g["all"])
+    # the vertex view's centroids are other positions: its g(r) differs
+    view = PairCorrelation(r_max=3.0).compute(spv.to_tissue())
+    assert not np.allclose(view.g["all"], g.g["all"])

@@ -10,7 +10,12 @@ results as properties::
     gr.plot()
     MSD().compute("run.h5").d_eff
 
-Each object only gathers the tissue's arrays and calls the array functions of
+A tissue is a vertex-model :class:`~vertexmix.engine.tissue.Tissue` (cell positions: the
+area-weighted centroids; neighbours: cells sharing an edge) or a self-propelled Voronoi
+:class:`~vertexmix.voronoi.VoronoiTissue` (``sim.state`` of an SPV run; positions: its
+centres, the degrees of freedom the dynamics move and the MSD follows; neighbours: its
+Delaunay neighbours), not the vertex view of an SPV state, whose centroids are not the
+centres. Each object only gathers the tissue's arrays and calls the array functions of
 :mod:`~vertexmix.analysis.mixing`, :mod:`~vertexmix.analysis.structure` and
 :mod:`~vertexmix.analysis.transport`, so its numbers are exactly theirs (definitions and
 units in those modules). Reading a result before ``compute`` raises
@@ -29,8 +34,17 @@ from ..base.optional import require
 from ..base.validate import real_number, whole_number
 from ..engine.geometry import cell_centroids
 from ..files import Trajectory
+from ..voronoi import VoronoiTissue
 from . import mixing, structure, transport
 from .trajectory import gr_bins, unwrapped_centres
+
+
+def cell_positions_and_pairs(tissue) -> tuple[np.ndarray, np.ndarray]:
+    """The cells' positions (N, 2) and neighbour pairs (M, 2) of a vertex ``Tissue``
+    (centroids, shared edges) or a ``VoronoiTissue`` (centres, Delaunay neighbours)."""
+    if isinstance(tissue, VoronoiTissue):
+        return tissue.points, tissue.neighbor_pairs()
+    return cell_centroids(tissue), tissue.cell_neighbor_pairs()
 
 
 class NotComputedError(VertexmixError, AttributeError):
@@ -71,7 +85,7 @@ class Demixing(_Compute):
     (:mod:`vertexmix.analysis.mixing`). ``include``: optional (N,) mask of counted cells."""
 
     def compute(self, tissue, include=None) -> Demixing:
-        types, pairs = tissue.cell_types, tissue.cell_neighbor_pairs()
+        types, pairs = tissue.cell_types, cell_positions_and_pairs(tissue)[1]
         self._result = {
             "dp": mixing.demixing_parameter(types, pairs, include),
             "dp_random": mixing.demixing_baseline(types),
@@ -129,8 +143,8 @@ class Clusters(_Compute):
         self.min_size = whole_number("min_size", min_size, lo=1)
 
     def compute(self, tissue) -> Clusters:
-        self._result = mixing.find_clusters(tissue.cell_types, tissue.cell_neighbor_pairs(),
-                                            cell_centroids(tissue), tissue.box)
+        centres, pairs = cell_positions_and_pairs(tissue)
+        self._result = mixing.find_clusters(tissue.cell_types, pairs, centres, tissue.box)
         return self
 
     @property
@@ -195,8 +209,8 @@ class Clusters(_Compute):
 
 
 class PairCorrelation(_Compute):
-    """Pair correlation ``g_ab(r)`` of the cell centroids in the periodic box on bins of
-    ``bin_width`` up to ``r_max`` (at most half the shorter box side; lengths in
+    """Pair correlation ``g_ab(r)`` of the cell positions (module doc) in the periodic box
+    on bins of ``bin_width`` up to ``r_max`` (at most half the shorter box side; lengths in
     sqrt(<A0>)), :func:`~vertexmix.analysis.structure.pair_correlation`. ``compute(tissue,
     reset=False)`` adds the frame to the previous ones (ratio of summed estimators,
     :func:`~vertexmix.analysis.structure.average`)."""
@@ -207,8 +221,9 @@ class PairCorrelation(_Compute):
         self.bin_width = float(bin_width)
 
     def compute(self, tissue, reset: bool = True) -> PairCorrelation:
-        frame = structure.pair_correlation(cell_centroids(tissue), tissue.cell_types,
-                                           self.r_max, self.n_bins, box=tissue.box)
+        frame = structure.pair_correlation(cell_positions_and_pairs(tissue)[0],
+                                           tissue.cell_types, self.r_max, self.n_bins,
+                                           box=tissue.box)
         if reset or self._result is None:
             self._result = frame
         else:
