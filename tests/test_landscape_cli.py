@@ -30,6 +30,8 @@ def test_sorted_vs_mixed_identical_types_give_ratio_one(tmp_path):
                              anneal=quick, fire=LANDSCAPE_FIRE.replace(max_steps=20)).summary()
     assert capped["n_used"] == 0 and capped["converged"] == 0  # excluded, and counted
     assert np.isnan(capped["ratio_of_means"]) and capped["n_stalled"] == 0
+    # ... but in the numbers over every tiling, with the energies where FIRE stopped
+    assert capped["n_all"] == 2 and np.isfinite(capped["ratio_of_means_all"])
     loose = LANDSCAPE_FIRE.replace(max_steps=1000, stall_de=1.0, stall_force=1.0)
     stalled = sorted_vs_mixed(VertexModel.bidisperse(3.8, 0.3, ka=1.0), 36, 2, seed=1,
                               anneal=quick, fire=loose).summary()

@@ -182,6 +182,20 @@ def test_sorted_vs_mixed_trend_leaves_out_rounding_level_points():
     rows[0]["e_sorted_mean"] = rows[0]["e_mixed_mean"] = 1.0  # a real point now: no drop
     grows = next(c for c in _checks(rows, "delta", "Delta") if "grows" in c.claim)
     assert "1 of 5 points left out" in grows.detail
+    # a sorted energy over a mixed one at rounding level: no ratio either (5.9e15 +- 6e15
+    # at paper scale), left out and named with its <E_s>
+    rows[1]["e_sorted_mean"], rows[1]["ratio_of_means"] = 1.3e-5, 5.9e15
+    grows = next(c for c in _checks(rows, "delta", "Delta") if "grows" in c.claim)
+    assert "1 of 5 points left out" in grows.detail and "0.03 (<E_s> = 1.3e-05" in grows.detail
+    rows[-1].update(n_used=15, n_all=20, ratio_of_means_all=1.1, ratio_of_means_se_all=0.05,
+                    diff_mean_all=0.1, diff_se_all=0.05)
+    # identical types (E_s = E_m exactly, ratio 1 +- 0) would force an unweighted fit
+    same = dict(_svm_row(0.0, 1.0, 1.0), ratio_of_means_se=0.0, diff_se=0.0)
+    grows = next(c for c in _checks([same] + rows[2:], "delta", "Delta") if "grows" in c.claim)
+    assert "identical types" in grows.detail and "Delta = 0" in grows.detail
+    assert "0: 1 +- 0" not in grows.detail and grows.holds is True
+    larger = next(c for c in _checks(rows, "delta", "Delta") if "E_s > E_m" in c.claim)
+    assert "with the unconverged minima (20 tilings): <E_s>/<E_m> = 1.1 +- 0.05" in larger.detail
 
 
 def test_temperature_and_area_studies_report_every_point(root):

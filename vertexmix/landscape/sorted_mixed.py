@@ -66,11 +66,13 @@ class SortedMixed:
         """Ratio of the ensemble means ``<E_s>/<E_m>`` and the paired difference
         ``<E_s - E_m>`` with standard errors (the ratio's by the delta method over the
         pairs); the mean of the per-tiling ratios as a secondary number. Only realizations
-        with both minimizations converged are used."""
+        with both minimizations converged are used; the same numbers over every
+        realization with two energies, the unconverged minima included (their energies
+        creep by about 1e-7 per 5e4 steps, docs/landscape.md), carry the suffix ``_all``:
+        a check that leaving them out does not bias the result."""
         u = self.used
-        es, em = self.e_sorted[u], self.e_mixed[u]
-        n = int(u.sum())
-        out = {"n_cells": self.n_cells, "realizations": int(u.size), "n_used": n,
+        every = np.isfinite(self.e_sorted) & np.isfinite(self.e_mixed)
+        out = {"n_cells": self.n_cells, "realizations": int(u.size), "n_used": int(u.sum()),
                "converged": int(self.ok_sorted.sum() + self.ok_mixed.sum()),
                "minimizations": 2 * int(u.size), "n_stalled": int(self.n_stalled),
                "n_failed": int(self.n_failed),
@@ -79,28 +81,37 @@ class SortedMixed:
                **self.anneal.as_dict(self.model),
                "anneal_sorted_mean": _nan_mean(self.anneal_sorted),
                "anneal_dt_used": float(np.nanmin(self.anneal_dt, initial=np.inf)),
-               "dp_sorted_mean": _nan_mean(self.dp_sorted)}
-        nan = float("nan")
-        if n == 0:
-            return {**out, "ratio_of_means": nan, "ratio_of_means_se": nan,
-                    "diff_mean": nan, "diff_se": nan, "e_sorted_mean": nan,
-                    "e_mixed_mean": nan, "ratio_mean": nan, "ratio_se": nan}
-        ms, mm = float(es.mean()), float(em.mean())
-        diff = es - em
-        ratio = ms / mm
-        if n > 1:
-            # delta method: var(ms/mm) = (var_s - 2 R cov + R^2 var_m) / (n mm^2)
-            c = np.cov(es, em, ddof=1)
-            var = (c[0, 0] - 2 * ratio * c[0, 1] + ratio**2 * c[1, 1]) / (n * mm**2)
-            ratio_se = float(np.sqrt(max(var, 0.0)))
-        else:
-            ratio_se = nan
-        diff_mean, diff_se, _ = mean_sem(diff)
-        per_mean, per_se, _ = mean_sem(es / em)
-        return {**out, "ratio_of_means": ratio, "ratio_of_means_se": ratio_se,
-                "diff_mean": diff_mean, "diff_se": diff_se,
-                "e_sorted_mean": ms, "e_mixed_mean": mm,
-                "ratio_mean": per_mean, "ratio_se": per_se}
+               "dp_sorted_mean": _nan_mean(self.dp_sorted),
+               **pair_statistics(self.e_sorted[u], self.e_mixed[u])}
+        every_stats = pair_statistics(self.e_sorted[every], self.e_mixed[every])
+        out["n_all"] = int(every.sum())
+        for key in ("ratio_of_means", "ratio_of_means_se", "diff_mean", "diff_se"):
+            out[f"{key}_all"] = every_stats[key]
+        return out
+
+
+def pair_statistics(es: np.ndarray, em: np.ndarray) -> dict:
+    """``<E_s>/<E_m>`` (its error by the delta method over the pairs,
+    ``var = (var_s - 2 R cov_sm + R^2 var_m) / (n <E_m>^2)``), ``<E_s - E_m>`` with its
+    error, the means, and the mean of the per-pair ratios, over the pairs ``(es, em)``."""
+    n = es.size
+    nan = float("nan")
+    if n == 0:
+        return {"ratio_of_means": nan, "ratio_of_means_se": nan, "diff_mean": nan,
+                "diff_se": nan, "e_sorted_mean": nan, "e_mixed_mean": nan,
+                "ratio_mean": nan, "ratio_se": nan}
+    ms, mm = float(es.mean()), float(em.mean())
+    ratio = ms / mm
+    ratio_se = nan
+    if n > 1:
+        c = np.cov(es, em, ddof=1)
+        var = (c[0, 0] - 2 * ratio * c[0, 1] + ratio**2 * c[1, 1]) / (n * mm**2)
+        ratio_se = float(np.sqrt(max(var, 0.0)))
+    diff_mean, diff_se, _ = mean_sem(es - em)
+    per_mean, per_se, _ = mean_sem(es / em)
+    return {"ratio_of_means": ratio, "ratio_of_means_se": ratio_se, "diff_mean": diff_mean,
+            "diff_se": diff_se, "e_sorted_mean": ms, "e_mixed_mean": mm,
+            "ratio_mean": per_mean, "ratio_se": per_se}
 
 
 def anneal_sorted_and_mixed(tissue, model, params: Anneal, *, types_seed: int,

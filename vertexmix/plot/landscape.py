@@ -63,23 +63,37 @@ def plot_barrier_map(values, x, y, path=None, *, xlabel: str, ylabel: str, title
     return save_axes(ax, path, dpi=150, tight=made)
 
 
-def plot_ratios(rows: list[dict], path=None, *, key: str, ax=None) -> Axes:
+def plot_ratios(rows: list[dict], path=None, *, key: str, ax=None,
+                no_ratio_below: float = 0.0) -> Axes:
     """``<E_s>/<E_m>`` (error bars: two standard errors) against ``key`` (``"delta"`` or
     ``"alpha"``), one curve per ``n_cells``, on ``ax`` (a new figure if None), written as
     a PNG at ``path`` when given; returns the Axes. ``rows`` as returned by
-    :func:`vertexmix.landscape.sorted_mixed.ratio_vs_delta` and ``ratio_vs_alpha``."""
+    :func:`vertexmix.landscape.sorted_mixed.ratio_vs_delta` and ``ratio_vs_alpha``. Points
+    whose ``<E_m>`` is below ``no_ratio_below`` per cell have no ratio (rounding noise, or a
+    finite ``<E_s>`` over zero): they are not drawn, and a note names them."""
     made = ax is None
     if made:
         ax = new_axes((4.5, 3.5), for_file=path is not None)
+    left = []
     for n in sorted({r["n_cells"] for r in rows}):
         sel = [r for r in rows if r["n_cells"] == n]
-        ax.errorbar([r[key] for r in sel], [r["ratio_of_means"] for r in sel],
-                    yerr=[2 * r["ratio_of_means_se"] for r in sel], marker="o", ms=4,
+        drawn = [r for r in sel if abs(r["e_mixed_mean"]) >= no_ratio_below * n]
+        gone = [f"{r[key]:g}" for r in sel if r not in drawn]
+        if gone:
+            left.append(f"N = {n}: {', '.join(gone)}")
+        ax.errorbar([r[key] for r in drawn], [r["ratio_of_means"] for r in drawn],
+                    yerr=[2 * r["ratio_of_means_se"] for r in drawn], marker="o", ms=4,
                     capsize=3, label=f"N = {n}")
     ax.axhline(1.0, color="0.5", lw=0.7, ls="--")
     ax.set_xlabel({"delta": "shape disparity Delta", "alpha": "area ratio alpha"}.get(key, key))
     ax.set_ylabel("<E_s> / <E_m>  (+- 2 SE)")
     ax.legend(fontsize=8)
+    if left:
+        xs = [r[key] for r in rows]
+        pad = 0.05 * (max(xs) - min(xs) or 1.0)
+        ax.set_xlim(min(xs) - pad, max(xs) + pad)
+        ax.set_title(f"no ratio (<E_m> < {no_ratio_below:g} per cell) at {key}:\n"
+                     + "; ".join(left), fontsize=7)
     return save_axes(ax, path, dpi=150, tight=made)
 
 
