@@ -4,7 +4,8 @@ The landscape studies are many independent, seeded tasks (one annealed and minim
 one relaxed tissue and its edge barriers) whose results do not depend on where or when they
 run. :func:`ordered_results` yields ``fn(task)`` for each task in order, with ``workers``
 tasks in flight at a time (processes started with ``spawn``: numba threads do not survive
-``fork``); the consumer may stop early, and the tasks still in flight are then dropped.
+``fork``), or on the workers of a Dask cluster (``scheduler``, as many at a time as it has
+threads); the consumer may stop early, and the tasks still in flight are then dropped.
 
 With a ``store`` folder, every result is pickled to ``store/<digest>.pkl`` (atomically,
 :mod:`vertexmix.base.atomic`) as soon as it arrives, and a task whose file is there is
@@ -17,7 +18,8 @@ is SHA-256 of
 * the code of the layers below the studies (:data:`CODE_PACKAGES`): each module's syntax
   tree without its docstrings (``ast.dump``), so that an edit of the documentation or of a
   comment keeps the results, and a change of a parameter or of the code gives new files,
-  never old results.
+  never old results. This is conservative: any change of that code, also one that leaves
+  the numbers as they are, starts the store afresh.
 
 A file that cannot be read back (cut short by a copy, written by another Python) is
 computed again. Results are pickles: keep a store to folders this user wrote.
