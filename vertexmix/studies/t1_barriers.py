@@ -48,9 +48,10 @@ PAPER = {"n_cells": 80, "edges": 250, "s_av": [3.79, 3.85, 3.88], "delta": [0.04
 QUICK = {**PAPER, "edges": 6, "class_edges": 3, "per_tissue": 2}
 TINY = {**PAPER, "n_cells": 36, "edges": 2, "per_tissue": 1, "s_av": [3.85], "delta": [0.12],
         "s0_area": [3.85], "alpha": [2.5], "class_edges": 1}
-SECONDS_PER_EDGE = 1.0
-"""Measured: one 20-step shrink at N = 80 with its share of tissue annealings and
-relaxations (0.4 s before annealing; docs/performance.md)."""
+SECONDS_PER_EDGE = 0.7
+"""Measured core-seconds per barrier profile at N = 80 with its share of the tissue's
+annealing and relaxation: the paper-scale run (13,500 profiles, at most 2.6 core-hours,
+docs/reproduction.md)."""
 ROUNDING = 1e-12
 """A barrier's standard error below this (energy, Kp <A0>) is rounding, not a measurement
 error: vanishing barriers come out at 1e-23 to 1e-22 with errors of the same size (the
