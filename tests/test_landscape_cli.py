@@ -150,3 +150,14 @@ def test_tension_command(capsys, tmp_path):
     assert rc == 0 and set(d) == {"sorted", "mixed"}
     assert d["mixed"]["n_heterotypic"] > d["sorted"]["n_heterotypic"]
     assert (tmp_path / "t.png").stat().st_size > 1000
+
+
+def test_ratio_plot_leaves_out_points_without_a_ratio():
+    rows = [{"n_cells": 100, "delta": d, "ratio_of_means": q, "ratio_of_means_se": 0.1,
+             "e_mixed_mean": em} for d, q, em in ((0.0, 6e15, 1e-21), (0.1, 1.2, 0.01),
+                                                  (0.2, 1.3, 0.02))]
+    ax = plot_ratios(rows, key="delta", no_ratio_below=1e-12)
+    (line,) = ax.get_lines()[:1]
+    assert list(line.get_xdata()) == [0.1, 0.2]
+    assert "no ratio" in ax.get_title() and "N = 100: 0" in ax.get_title()
+    assert ax.get_xlim()[0] < 0.0  # the axis still spans the point left out

@@ -69,15 +69,17 @@ def plot_ratios(rows: list[dict], path=None, *, key: str, ax=None,
     ``"alpha"``), one curve per ``n_cells``, on ``ax`` (a new figure if None), written as
     a PNG at ``path`` when given; returns the Axes. ``rows`` as returned by
     :func:`vertexmix.landscape.sorted_mixed.ratio_vs_delta` and ``ratio_vs_alpha``. Points
-    whose ``<E_m>`` is below ``no_ratio_below`` per cell have no ratio (rounding noise, or a
-    finite ``<E_s>`` over zero): they are not drawn, and a note names them."""
+    whose ``<E_m>`` (``e_mixed_mean``, read only when ``no_ratio_below > 0``) is below
+    ``no_ratio_below`` per cell have no ratio (rounding noise, or a finite ``<E_s>`` over
+    zero): they are not drawn, and a note names them."""
     made = ax is None
     if made:
         ax = new_axes((4.5, 3.5), for_file=path is not None)
     left = []
     for n in sorted({r["n_cells"] for r in rows}):
         sel = [r for r in rows if r["n_cells"] == n]
-        drawn = [r for r in sel if abs(r["e_mixed_mean"]) >= no_ratio_below * n]
+        drawn = [r for r in sel
+                 if no_ratio_below <= 0 or abs(r["e_mixed_mean"]) >= no_ratio_below * n]
         gone = [f"{r[key]:g}" for r in sel if r not in drawn]
         if gone:
             left.append(f"N = {n}: {', '.join(gone)}")
