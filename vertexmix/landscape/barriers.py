@@ -249,8 +249,8 @@ def _tissue_barriers(args) -> tuple[list, float, str]:
 
 
 MAX_FAILED_TISSUES = 10
-"""A class sample ends with a :class:`SimulationError` when this many tissues in a row
-fail numerically in their relaxation before any profile is done."""
+"""A class sample stops when this many tissues have failed numerically in their relaxation
+before any profile is done (a :class:`SimulationError` if every tissue tried failed)."""
 
 
 def sample_class(model: VertexModel, name: str, n_edges: int = DEFAULT_EDGES, *, n_cells: int = 80,
@@ -324,7 +324,8 @@ def sample_class(model: VertexModel, name: str, n_edges: int = DEFAULT_EDGES, *,
                               f"tissue(s) tried: {failures[0]}")
     if not profiles:
         where = "the tissue" if tissue is not None else f"{n_t} random tissues"
-        raise ConfigError(f"class: no edge of class {name!r} in {where}")
+        failed = f" ({len(failures)} of them failed numerically)" if failures else ""
+        raise ConfigError(f"class: no edge of class {name!r} in {where}{failed}")
     ok = np.array([p.converged for p in profiles], dtype=bool)
     barriers = np.array([p.barrier for p in profiles])[ok]
     return ClassSample(name, barriers, profiles, n_t, int((~ok).sum()),
